@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# Installs every build, test and run-time dependency of vcalib from Debian 12 packages (idempotent).
+set -euo pipefail
+
+if [ "$(id -u)" -ne 0 ]; then
+  echo "install-deps.sh: run as root (it calls apt-get)" >&2
+  exit 1
+fi
+
+BUILD_PKGS=(
+  build-essential cmake ninja-build pkg-config git
+  libopencv-dev libeigen3-dev
+  liblcm-dev liblcm-bin libglib2.0-dev
+  libgpiod-dev gpiod
+  libsystemd-dev systemd
+  libyaml-cpp-dev libcli11-dev nlohmann-json3-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+  clang clang-format libclang-rt-14-dev
+  iproute2 can-utils
+)
+# Only for the hardware-in-the-loop VM test (tests/hil/).
+HIL_PKGS=(qemu-system-x86 busybox-static cpio kmod v4l-utils xz-utils)
+
+want=("${BUILD_PKGS[@]}")
+if [ "${1:-}" = "--with-hil" ]; then want+=("${HIL_PKGS[@]}"); fi
+
+missing=()
+for p in "${want[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps.sh: all ${#want[@]} packages already installed"
+  exit 0
+fi
+echo "install-deps.sh: installing ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+stamp=/var/lib/apt/periodic/vcalib-update-stamp
+if [ ! -f "$stamp" ] || [ -n "$(find "$stamp" -mmin +1440 2>/dev/null)" ]; then
+  apt-get update -q
+  mkdir -p "$(dirname "$stamp")" && touch "$stamp"
+fi
+apt-get install -y -q --no-upgrade --no-install-recommends "${missing[@]}"

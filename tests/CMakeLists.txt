@@ -1,0 +1,28 @@
+# Test suite: one GoogleTest executable per area (tests/<area>/*.cpp), registered with CTest.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+set(VCALIB_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "shared/data folder (tests skip when absent)")
+
+function(vcalib_test area)
+  vcalib_sources(_srcs ${CMAKE_CURRENT_SOURCE_DIR}/${area}/*.cpp)
+  if(NOT _srcs)
+    return()
+  endif()
+  add_executable(test_${area} ${_srcs} ${CMAKE_CURRENT_SOURCE_DIR}/test_paths.cpp)
+  target_link_libraries(test_${area} PRIVATE ${ARGN} GTest::gtest GTest::gmock GTest::gtest_main)
+  target_include_directories(test_${area} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(test_${area} PRIVATE
+    VCALIB_SHARED_DATA="${VCALIB_SHARED_DATA}" VCALIB_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    VCALIB_BINARY_DIR="${CMAKE_BINARY_DIR}")
+  gtest_discover_tests(test_${area} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${area})
+endfunction()
+
+vcalib_test(estimator vcalib_estimator vcalib_sim)
+vcalib_test(sim vcalib_sim)
+vcalib_test(can vcalib_can vcalib_sim)
+vcalib_test(drivers vcalib_drivers)
+vcalib_test(daemon vcalib_daemon)
+
+if(VCALIB_FUZZ)
+  add_subdirectory(fuzz)
+endif()
