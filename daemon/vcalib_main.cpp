@@ -1,2 +1,15 @@
 // vcalib: the command-line tool (replay, monitor, dbc-info, can-decode).
-int main() { return 0; }
+#include <CLI/CLI.hpp>
+
+#include "daemon/cli/commands.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"vcalib: tools for the vcalib camera calibration daemon"};
+  app.require_subcommand(1);
+  vcalib::cli::addReplayCommand(app);
+  vcalib::cli::addMonitorCommand(app);
+  vcalib::cli::addDbcInfoCommand(app);
+  vcalib::cli::addCanDecodeCommand(app);
+  CLI11_PARSE(app, argc, argv);
+  return 0;
+}

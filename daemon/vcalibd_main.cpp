@@ -1,2 +1,4 @@
 // vcalibd: the calibration daemon (one process per camera).
-int main() { return 0; }
+int main() {
+  return 0;
+}

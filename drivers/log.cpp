@@ -16,14 +16,23 @@ std::atomic<int> g_prefixes{-1};  // -1: decide from isatty(stderr)
 std::mutex g_mutex;
 }  // namespace
 
-void setLogLevel(LogLevel level) { g_level = static_cast<int>(level); }
-LogLevel logLevel() { return static_cast<LogLevel>(g_level.load()); }
-void setLogPrefixes(bool on) { g_prefixes = on ? 1 : 0; }
+void setLogLevel(LogLevel level) {
+  g_level = static_cast<int>(level);
+}
+LogLevel logLevel() {
+  return static_cast<LogLevel>(g_level.load());
+}
+void setLogPrefixes(bool on) {
+  g_prefixes = on ? 1 : 0;
+}
 
 bool parseLogLevel(std::string_view name, LogLevel* level) {
   static constexpr std::pair<std::string_view, LogLevel> kNames[] = {
-      {"error", LogLevel::kError}, {"warning", LogLevel::kWarning}, {"notice", LogLevel::kNotice},
-      {"info", LogLevel::kInfo},   {"debug", LogLevel::kDebug}};
+      {"error", LogLevel::kError},
+      {"warning", LogLevel::kWarning},
+      {"notice", LogLevel::kNotice},
+      {"info", LogLevel::kInfo},
+      {"debug", LogLevel::kDebug}};
   for (const auto& [n, l] : kNames) {
     if (n == name) {
       *level = l;

@@ -22,8 +22,12 @@ void logf(LogLevel level, std::string_view prefix, const char* fmt, ...)
 
 }  // namespace vcalib
 
-#define VCALIB_LOG_ERROR(prefix, ...) ::vcalib::logf(::vcalib::LogLevel::kError, prefix, __VA_ARGS__)
-#define VCALIB_LOG_WARN(prefix, ...) ::vcalib::logf(::vcalib::LogLevel::kWarning, prefix, __VA_ARGS__)
-#define VCALIB_LOG_NOTICE(prefix, ...) ::vcalib::logf(::vcalib::LogLevel::kNotice, prefix, __VA_ARGS__)
+#define VCALIB_LOG_ERROR(prefix, ...) \
+  ::vcalib::logf(::vcalib::LogLevel::kError, prefix, __VA_ARGS__)
+#define VCALIB_LOG_WARN(prefix, ...) \
+  ::vcalib::logf(::vcalib::LogLevel::kWarning, prefix, __VA_ARGS__)
+#define VCALIB_LOG_NOTICE(prefix, ...) \
+  ::vcalib::logf(::vcalib::LogLevel::kNotice, prefix, __VA_ARGS__)
 #define VCALIB_LOG_INFO(prefix, ...) ::vcalib::logf(::vcalib::LogLevel::kInfo, prefix, __VA_ARGS__)
-#define VCALIB_LOG_DEBUG(prefix, ...) ::vcalib::logf(::vcalib::LogLevel::kDebug, prefix, __VA_ARGS__)
+#define VCALIB_LOG_DEBUG(prefix, ...) \
+  ::vcalib::logf(::vcalib::LogLevel::kDebug, prefix, __VA_ARGS__)

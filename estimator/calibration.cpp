@@ -5,11 +5,16 @@ namespace vcalib {
 
 const char* toString(CalibrationStatus status) {
   switch (status) {
-    case CalibrationStatus::kUncalibrated: return "uncalibrated";
-    case CalibrationStatus::kCalibrating: return "calibrating";
-    case CalibrationStatus::kCalibrated: return "calibrated";
-    case CalibrationStatus::kRecalibrating: return "recalibrating";
-    case CalibrationStatus::kInvalid: return "invalid";
+    case CalibrationStatus::kUncalibrated:
+      return "uncalibrated";
+    case CalibrationStatus::kCalibrating:
+      return "calibrating";
+    case CalibrationStatus::kCalibrated:
+      return "calibrated";
+    case CalibrationStatus::kRecalibrating:
+      return "recalibrating";
+    case CalibrationStatus::kInvalid:
+      return "invalid";
   }
   return "uncalibrated";
 }

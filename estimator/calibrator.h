@@ -21,11 +21,11 @@ struct CalibratorOptions {
   double max_height_error_frac = 0.5;
   double invalid_hysteresis_deg = 1.0;
   // Convergence.
-  int min_measurements = 60;            ///< accepted measurements before "calibrated"
-  double max_spread_deg = 0.5;          ///< spread per axis allowed for "calibrated"
+  int min_measurements = 60;    ///< accepted measurements before "calibrated"
+  double max_spread_deg = 0.5;  ///< spread per axis allowed for "calibrated"
   // Drift detection.
-  double drift_threshold_deg = 0.5;     ///< recent measurements vs estimate
-  double drift_min_duration_s = 3.0;    ///< for at least this long
+  double drift_threshold_deg = 0.5;   ///< recent measurements vs estimate
+  double drift_min_duration_s = 3.0;  ///< for at least this long
   // (Estimator helpers add their own tunables here, each with a default and a check.)
 
   bool isValid(std::string* why) const;
@@ -39,7 +39,7 @@ struct PairDiagnostics {
   std::vector<bool> road_inlier;                           ///< homography inlier flags
   std::vector<Eigen::Vector2d> road_roi_px;                ///< road ROI polygon, original image
   bool measurement_ok = false;
-  std::string rejection;        ///< reason when !measurement_ok
+  std::string rejection;              ///< reason when !measurement_ok
   double stage_ms[4] = {0, 0, 0, 0};  ///< features+tracking, epipolar, rectify+disparity, rotation
 };
 
@@ -47,7 +47,7 @@ struct PairDiagnostics {
 struct CalibratorState {
   int version = 1;
   CalibrationStatus status = CalibrationStatus::kUncalibrated;
-  Eigen::Vector3d rotvec_est = Eigen::Vector3d::Zero();  ///< estimate as correction to nominal
+  Eigen::Vector3d rotvec_est = Eigen::Vector3d::Zero();     ///< estimate as correction to nominal
   Eigen::Vector3d rotvec_window = Eigen::Vector3d::Zero();  ///< filter window half widths (rad)
   double height_est_m = 0.0;
   double height_window_m = 0.0;

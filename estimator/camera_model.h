@@ -10,10 +10,10 @@ namespace vcalib {
 
 /// Intrinsics as a plain struct; loading them from files is a driver concern.
 struct CameraModel {
-  int width = 0;   ///< image width, px
-  int height = 0;  ///< image height, px
-  double fx = 0, fy = 0, cx = 0, cy = 0;               ///< pinhole parameters, px
-  double k1 = 0, k2 = 0, p1 = 0, p2 = 0, k3 = 0;       ///< OpenCV distortion coefficients
+  int width = 0;                                  ///< image width, px
+  int height = 0;                                 ///< image height, px
+  double fx = 0, fy = 0, cx = 0, cy = 0;          ///< pinhole parameters, px
+  double k1 = 0, k2 = 0, p1 = 0, p2 = 0, k3 = 0;  ///< OpenCV distortion coefficients
 
   bool isValid(std::string* why) const;
   bool hasDistortion() const { return k1 != 0 || k2 != 0 || p1 != 0 || p2 != 0 || k3 != 0; }

@@ -16,12 +16,11 @@ Eigen::Matrix3d cameraAxesB() {
 }
 
 Eigen::Matrix3d rotationFromMounting(const MountingAngles& a) {
-  const Eigen::Matrix3d R_CtoV =
-      (Eigen::AngleAxisd(a.yaw_deg * kDeg, Eigen::Vector3d::UnitZ()) *
-       Eigen::AngleAxisd(a.pitch_deg * kDeg, Eigen::Vector3d::UnitY()) *
-       Eigen::AngleAxisd(a.roll_deg * kDeg, Eigen::Vector3d::UnitX()))
-          .toRotationMatrix() *
-      cameraAxesB().transpose();
+  const Eigen::Matrix3d R_CtoV = (Eigen::AngleAxisd(a.yaw_deg * kDeg, Eigen::Vector3d::UnitZ()) *
+                                  Eigen::AngleAxisd(a.pitch_deg * kDeg, Eigen::Vector3d::UnitY()) *
+                                  Eigen::AngleAxisd(a.roll_deg * kDeg, Eigen::Vector3d::UnitX()))
+                                     .toRotationMatrix() *
+                                 cameraAxesB().transpose();
   return R_CtoV.transpose();
 }
 

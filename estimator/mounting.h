@@ -1,4 +1,5 @@
-// Mounting angles (yaw, pitch, roll) <-> R_e (vehicle ISO 8855 -> camera OpenCV), per ARCHITECTURE.md.
+// Mounting angles (yaw, pitch, roll) <-> R_e (vehicle ISO 8855 -> camera OpenCV), per
+// ARCHITECTURE.md.
 #pragma once
 
 #include <Eigen/Core>

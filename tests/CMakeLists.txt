@@ -17,10 +17,12 @@ function(vcalib_test area)
   gtest_discover_tests(test_${area} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${area})
 endfunction()
 
-vcalib_test(estimator vcalib_estimator vcalib_sim)
+vcalib_test(estimator vcalib_estimator)       # exact math, no images
+vcalib_test(estimator_sim vcalib_estimator vcalib_sim)  # image-based, on simulator drives
 vcalib_test(sim vcalib_sim)
 vcalib_test(can vcalib_can vcalib_sim)
-vcalib_test(drivers vcalib_drivers)
+vcalib_test(devices vcalib_devices)
+vcalib_test(recorded vcalib_recorded vcalib_sim)
 vcalib_test(daemon vcalib_daemon)
 
 if(VCALIB_FUZZ)

@@ -13,8 +13,8 @@ std::string scratchDir();
 }  // namespace vcalib::test
 
 /// Skips the current test when ../shared/data is absent.
-#define VCALIB_REQUIRE_SHARED_DATA()                                                   \
-  do {                                                                                 \
-    if (::vcalib::test::sharedDataDir().empty())                                       \
+#define VCALIB_REQUIRE_SHARED_DATA()                                                    \
+  do {                                                                                  \
+    if (::vcalib::test::sharedDataDir().empty())                                        \
       GTEST_SKIP() << "../shared/data is absent: skipping a test that needs real data"; \
   } while (0)

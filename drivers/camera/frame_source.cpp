@@ -5,11 +5,16 @@ namespace vcalib {
 
 const char* toString(SourceState state) {
   switch (state) {
-    case SourceState::kClosed: return "closed";
-    case SourceState::kStreaming: return "streaming";
-    case SourceState::kStalled: return "stalled";
-    case SourceState::kDisconnected: return "disconnected";
-    case SourceState::kEndOfStream: return "end_of_stream";
+    case SourceState::kClosed:
+      return "closed";
+    case SourceState::kStreaming:
+      return "streaming";
+    case SourceState::kStalled:
+      return "stalled";
+    case SourceState::kDisconnected:
+      return "disconnected";
+    case SourceState::kEndOfStream:
+      return "end_of_stream";
   }
   return "closed";
 }

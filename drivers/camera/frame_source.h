@@ -19,9 +19,9 @@ enum class SourceState {
 const char* toString(SourceState state);
 
 struct FrameSourceStats {
-  int64_t frames = 0;          ///< frames delivered
-  int64_t dropped = 0;         ///< frames lost, from sequence-number gaps
-  int64_t reopens = 0;         ///< successful reopen after a fault
+  int64_t frames = 0;   ///< frames delivered
+  int64_t dropped = 0;  ///< frames lost, from sequence-number gaps
+  int64_t reopens = 0;  ///< successful reopen after a fault
 };
 
 class FrameSource {

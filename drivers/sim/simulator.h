@@ -18,9 +18,9 @@ namespace vcalib::sim {
 /// One segment of the drive's motion profile; segments follow each other in time.
 struct MotionSegment {
   double duration_s = 10.0;
-  double speed_start_m_s = 15.0;   ///< speed at the start; linear ramp to speed_end_m_s
+  double speed_start_m_s = 15.0;  ///< speed at the start; linear ramp to speed_end_m_s
   double speed_end_m_s = 15.0;
-  double yaw_rate_rad_s = 0.0;     ///< constant yaw rate of the segment (curves)
+  double yaw_rate_rad_s = 0.0;  ///< constant yaw rate of the segment (curves)
 };
 
 /// An independently moving vehicle (a box on the road).
@@ -34,25 +34,25 @@ struct OtherVehicle {
 
 struct Scenario {
   uint64_t seed = 1;
-  CameraModel camera;                     ///< intrinsics incl. distortion, image size
-  Mounting mounting;                      ///< the true mounting (angles and height)
+  CameraModel camera;  ///< intrinsics incl. distortion, image size
+  Mounting mounting;   ///< the true mounting (angles and height)
   double fps = 30.0;
   std::vector<MotionSegment> motion{MotionSegment{}};
-  double pixel_noise_sigma = 2.0;         ///< grey levels, Gaussian, per pixel
-  int supersampling = 2;                  ///< samples per pixel per axis (anti-aliasing)
+  double pixel_noise_sigma = 2.0;  ///< grey levels, Gaussian, per pixel
+  int supersampling = 2;           ///< samples per pixel per axis (anti-aliasing)
   // Suspension: body pitch/roll (rad) as low-frequency oscillation, plus pitch from braking.
   double body_pitch_amplitude_rad = 0.0;
   double body_roll_amplitude_rad = 0.0;
   double braking_pitch_rad_per_m_s2 = 0.004;  ///< body pitch per m/s^2 of deceleration
-  double yaw_wander_rad_s = 0.0;          ///< small random yaw-rate wander while "straight"
+  double yaw_wander_rad_s = 0.0;              ///< small random yaw-rate wander while "straight"
   // A step change of the mounting (a bump), applied from mount_step_time_s on.
-  double mount_step_time_s = -1.0;        ///< < 0: no step
-  MountingAngles mount_step_delta;        ///< added to the mounting angles at the step
+  double mount_step_time_s = -1.0;  ///< < 0: no step
+  MountingAngles mount_step_delta;  ///< added to the mounting angles at the step
   std::vector<OtherVehicle> other_vehicles;
-  bool shadows = false;                   ///< dark regions that move with the car
-  bool walls = true;                      ///< off-road structure (walls/buildings)
+  bool shadows = false;  ///< dark regions that move with the car
+  bool walls = true;     ///< off-road structure (walls/buildings)
   // Vehicle sensors (what CAN reports).
-  double odometer_scale = 1.0;            ///< reported speed = true speed * scale
+  double odometer_scale = 1.0;  ///< reported speed = true speed * scale
   double speed_noise_m_s = 0.02;
   double yaw_rate_noise_rad_s = 0.001;
   double can_rate_hz = 50.0;
@@ -66,8 +66,8 @@ struct FrameTruth {
   Eigen::Matrix3d R_VtoC = Eigen::Matrix3d::Identity();  ///< true R_e incl. body pitch/roll
   MountingAngles mount;                                  ///< true mounting angles
   double height_m = 0.0;
-  double speed_m_s = 0.0;        ///< true speed
-  double yaw_rate_rad_s = 0.0;   ///< true yaw rate
+  double speed_m_s = 0.0;       ///< true speed
+  double yaw_rate_rad_s = 0.0;  ///< true yaw rate
   double accel_m_s2 = 0.0;
   Eigen::Vector3d position_W = Eigen::Vector3d::Zero();  ///< vehicle origin in the world, m
   double heading_rad = 0.0;
@@ -99,8 +99,8 @@ class DriveSimulator {
 };
 
 /// Common scenarios used by tests, benchmarks and the demo.
-Scenario frontCameraScenario(int width = 640, int height = 480);   ///< pitch 5 deg, h 1.4 m
-Scenario sideCameraScenario(int width = 640, int height = 480);    ///< yaw 90, pitch 30, h 1.0 m
-Scenario rearCameraScenario(int width = 640, int height = 480);    ///< yaw 180, pitch 20, h 1.1 m
+Scenario frontCameraScenario(int width = 640, int height = 480);  ///< pitch 5 deg, h 1.4 m
+Scenario sideCameraScenario(int width = 640, int height = 480);   ///< yaw 90, pitch 30, h 1.0 m
+Scenario rearCameraScenario(int width = 640, int height = 480);   ///< yaw 180, pitch 20, h 1.1 m
 
 }  // namespace vcalib::sim

@@ -30,7 +30,7 @@ TEST(Mounting, PositivePitchLooksDown) {
 TEST(Mounting, PositiveRollTurnsClockwiseSeenFromBehind) {
   const Eigen::Matrix3d R = rotationFromMounting({0, 0, 5});
   const Eigen::Vector3d right_V = R.row(0).transpose();  // camera x axis in VCS
-  EXPECT_LT(right_V.z(), 0.0);  // the right edge of the image goes down
+  EXPECT_LT(right_V.z(), 0.0);                           // the right edge of the image goes down
 }
 
 TEST(Mounting, RoundTripsAnglesAndMeasuresAngleExactly) {
