@@ -26,7 +26,7 @@ struct CalibratorOptions {
   // Drift detection.
   double drift_threshold_deg = 0.5;   ///< recent measurements vs estimate
   double drift_min_duration_s = 3.0;  ///< for at least this long
-  // (Estimator helpers add their own tunables here, each with a default and a check.)
+  // (The estimator adds its own tunables here, each with a default and a check.)
 
   bool isValid(std::string* why) const;
 };

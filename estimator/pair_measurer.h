@@ -1,0 +1,58 @@
+// PairMeasurer: one frame pair -> one rotation/height measurement (paper 003 Sec. III).
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <string>
+
+#include <Eigen/Core>
+
+#include "estimator/calibrator.h"
+#include "estimator/camera_model.h"
+#include "estimator/types.h"
+
+namespace vcalib {
+
+/// One measurement from one frame pair, before filtering.
+struct PairMeasurement {
+  bool ok = false;
+  /// When !ok: a stable snake_case reason, counted by the calibrator (e.g. "too_few_tracks",
+  /// "epipolar_degenerate", "no_motion", "too_few_road_features", "rotation_degenerate").
+  std::string rejection;
+  Eigen::Vector3d t_c = Eigen::Vector3d::Zero();  ///< unit motion direction, camera frame
+  int epipolar_inliers = 0;
+  int epipolar_tracks = 0;
+  Eigen::Matrix3d R_VtoC = Eigen::Matrix3d::Identity();  ///< measured R_e
+  double theta = 0.0;                 ///< delta_s / h (eq. 32)
+  std::optional<double> height_m;     ///< delta_s / theta when the speed is known
+  double residual_px = 0.0;           ///< RMS road-homography residual of the inliers, px
+  int road_features = 0;
+  int road_inliers = 0;
+};
+
+/// Every tunable of the per-pair stages, with defaults (see docs/estimator.md).
+struct MeasurerOptions {
+  // (Filled in by the estimator implementation; every field with a default and a check.)
+  bool isValid(std::string* why) const;
+};
+
+class PairMeasurer {
+ public:
+  PairMeasurer(const CameraModel& camera, const MeasurerOptions& options);
+  ~PairMeasurer();
+  PairMeasurer(const PairMeasurer&) = delete;
+  PairMeasurer& operator=(const PairMeasurer&) = delete;
+
+  /// Measures R_e (and h when motion.speed_known) from two consecutive frames.
+  /// R_prior_VtoC and height_prior_m (the current estimate) choose the road region of interest
+  /// and predict the disparity; they do not bias the result.
+  PairMeasurement measure(const Frame& prev, const Frame& cur, const PairMotion& motion,
+                          const Eigen::Matrix3d& R_prior_VtoC, double height_prior_m,
+                          PairDiagnostics* diag = nullptr);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace vcalib
