@@ -10,6 +10,7 @@
 #include "estimator/calibration.h"
 #include "estimator/camera_model.h"
 #include "estimator/mounting.h"
+#include "estimator/pair_measurer.h"
 #include "estimator/types.h"
 
 namespace vcalib {
@@ -26,21 +27,10 @@ struct CalibratorOptions {
   // Drift detection.
   double drift_threshold_deg = 0.5;   ///< recent measurements vs estimate
   double drift_min_duration_s = 3.0;  ///< for at least this long
+  MeasurerOptions measurer;           ///< per-pair stages
   // (The estimator adds its own tunables here, each with a default and a check.)
 
   bool isValid(std::string* why) const;
-};
-
-/// Per-frame-pair details for visualisation and diagnostics (filled only when asked for).
-struct PairDiagnostics {
-  std::vector<Eigen::Vector2d> flow_prev_px, flow_cur_px;  ///< tracked points, original image
-  std::vector<bool> flow_inlier;                           ///< epipolar inlier flags
-  std::vector<Eigen::Vector2d> road_prev_px, road_cur_px;  ///< road features, original image
-  std::vector<bool> road_inlier;                           ///< homography inlier flags
-  std::vector<Eigen::Vector2d> road_roi_px;                ///< road ROI polygon, original image
-  bool measurement_ok = false;
-  std::string rejection;              ///< reason when !measurement_ok
-  double stage_ms[4] = {0, 0, 0, 0};  ///< features+tracking, epipolar, rectify+disparity, rotation
 };
 
 /// Everything needed to resume after a restart (persisted by the daemon).

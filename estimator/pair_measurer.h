@@ -7,8 +7,8 @@
 
 #include <Eigen/Core>
 
-#include "estimator/calibrator.h"
 #include "estimator/camera_model.h"
+#include "estimator/diagnostics.h"
 #include "estimator/types.h"
 
 namespace vcalib {
@@ -23,9 +23,9 @@ struct PairMeasurement {
   int epipolar_inliers = 0;
   int epipolar_tracks = 0;
   Eigen::Matrix3d R_VtoC = Eigen::Matrix3d::Identity();  ///< measured R_e
-  double theta = 0.0;                 ///< delta_s / h (eq. 32)
-  std::optional<double> height_m;     ///< delta_s / theta when the speed is known
-  double residual_px = 0.0;           ///< RMS road-homography residual of the inliers, px
+  double theta = 0.0;                                    ///< delta_s / h (eq. 32)
+  std::optional<double> height_m;  ///< delta_s / theta when the speed is known
+  double residual_px = 0.0;        ///< RMS road-homography residual of the inliers, px
   int road_features = 0;
   int road_inliers = 0;
 };

@@ -65,7 +65,8 @@ struct FrameTruth {
   int64_t t_ns = 0;
   Eigen::Matrix3d R_VtoC = Eigen::Matrix3d::Identity();  ///< true R_e: mounting vs the body at rest
   MountingAngles mount;                                  ///< the same as mounting angles
-  Eigen::Matrix3d R_RoadToC = Eigen::Matrix3d::Identity();  ///< instantaneous, incl. body pitch/roll
+  Eigen::Matrix3d R_RoadToC =
+      Eigen::Matrix3d::Identity();  ///< instantaneous, incl. body pitch/roll
   double height_m = 0.0;
   double speed_m_s = 0.0;       ///< true speed
   double yaw_rate_rad_s = 0.0;  ///< true yaw rate
