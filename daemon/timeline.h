@@ -1,0 +1,23 @@
+// TimelineEntry: one published calibration update, as replay records it and plots draw it.
+#pragma once
+
+#include <optional>
+
+#include <Eigen/Core>
+
+#include "estimator/calibration.h"
+#include "estimator/mounting.h"
+
+namespace vcalib {
+
+/// One entry of the calibration timeline (one per published update).
+struct TimelineEntry {
+  double t_s = 0.0;  ///< time of the update, s (run clock: recording clock in replay)
+  CalibrationStatus status = CalibrationStatus::kUncalibrated;
+  Eigen::Matrix3d R_VtoC = Eigen::Matrix3d::Identity();  ///< R_e: vehicle -> camera
+  MountingAngles mount;                                  ///< R_e as mounting angles
+  std::optional<double> height_m;                        ///< camera height; empty when unknown
+  Eigen::Vector3d spread_deg = Eigen::Vector3d::Zero();  ///< spread: yaw, pitch, roll, degrees
+};
+
+}  // namespace vcalib
