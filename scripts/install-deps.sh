@@ -19,7 +19,7 @@ BUILD_PKGS=(
   iproute2 can-utils
 )
 # Only for the hardware-in-the-loop VM test (tests/hil/).
-HIL_PKGS=(qemu-system-x86 busybox-static cpio kmod v4l-utils xz-utils)
+HIL_PKGS=(qemu-system-x86 busybox-static cpio kmod v4l-utils xz-utils python3 make gcc bc)
 
 want=("${BUILD_PKGS[@]}")
 if [ "${1:-}" = "--with-hil" ]; then want+=("${HIL_PKGS[@]}"); fi

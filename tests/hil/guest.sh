@@ -1,0 +1,58 @@
+#!/bin/bash
+# Runs inside the VM guest (chroot into the host root): sets up vcan0, vivid and gpio-sim, then the checks.
+set -u
+export PATH=/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin HOME=/root
+work=$(dirname "$0")
+. "$work/env.sh"
+modprobe_() { modprobe -d "$VCALIB_HIL_CACHE/root" "$@"; }
+pass=0; fail=0
+check() {  # check NAME COMMAND...: runs the command, prints one line
+  local name=$1; shift
+  if [ -n "$VCALIB_CHECKS" ] && ! grep -qw "$name" <<<"$VCALIB_CHECKS"; then return 0; fi
+  if "$@" > "$work/$name.log" 2>&1; then echo "PASS $name"; pass=$((pass + 1));
+  else echo "FAIL $name"; sed 's/^/    /' "$work/$name.log" | tail -n 25; fail=$((fail + 1)); fi
+}
+
+setup_lo() { ip link set lo up && ip route add 239.0.0.0/8 dev lo; }
+setup_can() {
+  for m in can-dev vcan can can-raw; do modprobe_ "$m" || return 1; done
+  ip link add dev vcan0 type vcan && ip link set up vcan0
+}
+setup_video() {
+  for m in rc-core cec mc videodev videobuf2-common videobuf2-v4l2 videobuf2-memops videobuf2-vmalloc \
+           videobuf2-dma-contig v4l2-dv-timings v4l2-tpg; do modprobe_ "$m" || return 1; done
+  modprobe_ vivid n_devs=1 node_types=0x101 || return 1
+  for d in /sys/class/video4linux/video*; do
+    case $(cat "$d/name") in
+      *vid-cap*) echo "/dev/$(basename "$d")" > "$work/video_cap" ;;
+      *vid-out*) echo "/dev/$(basename "$d")" > "$work/video_out" ;;
+    esac
+  done
+  [ -s "$work/video_cap" ] && [ -s "$work/video_out" ]
+}
+setup_gpio() {
+  modprobe_ configfs || true
+  mountpoint -q /sys/kernel/config || mount -t configfs none /sys/kernel/config || return 1
+  insmod "$VCALIB_HIL_CACHE/gpiosim/irq_sim.ko" && insmod "$VCALIB_HIL_CACHE/gpiosim/gpio-sim.ko" || return 1
+  local c=/sys/kernel/config/gpio-sim/vcalib
+  mkdir -p "$c/bank0" && echo 4 > "$c/bank0/num_lines" && echo vcalib-sim > "$c/bank0/label" || return 1
+  local i=0
+  for n in calibrated drift_alarm camera_trigger; do
+    mkdir -p "$c/bank0/line$i" && echo "$n" > "$c/bank0/line$i/name"; i=$((i + 1))
+  done
+  echo 1 > "$c/live" || return 1
+  cat "$c/bank0/chip_name" > "$work/gpio_chip" && cat "$c/dev_name" > "$work/gpio_dev"
+}
+gpio_value() {  # gpio_value OFFSET: the value the simulator sees on that line
+  cat "/sys/devices/platform/$(cat "$work/gpio_dev")/$(cat "$work/gpio_chip")/sim_gpio$1/value"
+}
+
+echo "guest: kernel $(uname -r), $(nproc) cpus"
+check env_lo_multicast setup_lo
+check env_vcan setup_can
+check env_vivid setup_video
+check env_gpio_sim setup_gpio
+
+if [ -f "$work/checks.sh" ]; then . "$work/checks.sh"; fi
+echo "$pass passed, $fail failed"
+[ "$fail" -eq 0 ]

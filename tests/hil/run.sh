@@ -1,0 +1,55 @@
+#!/usr/bin/env bash
+# Hardware-in-the-loop test: boots Debian's kernel under qemu (TCG) with the host root read-only,
+# and runs tests/hil/guest.sh inside it against vivid, vcan and gpio-sim. One command, idempotent.
+# Usage: tests/hil/run.sh [BUILD_DIR] [CHECK...]   (CHECK names as printed; default: all)
+set -uo pipefail
+here=$(cd "$(dirname "$0")" && pwd)
+top=$(cd "$here/../.." && pwd)
+build=$(cd "${1:-$top/build}" 2>/dev/null && pwd) || { echo "hil: build dir ${1:-$top/build} missing (run ./scripts/test.sh first)"; exit 1; }
+shift || true
+cache=${VCALIB_HIL_CACHE:-/var/cache/vcalib-hil}
+
+ver=$("$here/prepare.sh") || { echo "hil: preparing the guest kernel failed"; exit 1; }
+command -v qemu-system-x86_64 >/dev/null || { echo "hil: SKIP: qemu-system-x86_64 is not installed"; exit 0; }
+
+work="$build/hil-work"
+rm -rf "$work" && mkdir -p "$work/initramfs"/{bin,mods,proc,sys,dev,host}
+cp /bin/busybox "$work/initramfs/bin/busybox"
+for t in sh mount insmod mkdir cat chroot poweroff sync echo; do ln -sf busybox "$work/initramfs/bin/$t"; done
+mods="virtio_ring virtio virtio_pci_modern_dev virtio_pci_legacy_dev virtio_pci 9pnet 9pnet_virtio netfs fscache 9p"
+for m in $mods; do
+  f=$(grep -E "/${m//_/[-_]}\.ko:" "$cache/root/lib/modules/$ver/modules.dep" | head -n 1 | cut -d: -f1)
+  [ -n "$f" ] && cp "$cache/root/lib/modules/$ver/$f" "$work/initramfs/mods/$m.ko"
+done
+echo "$mods" > "$work/initramfs/modules.list"
+echo "$work" > "$work/initramfs/workdir"
+cp "$here/init.sh" "$work/initramfs/init" && chmod +x "$work/initramfs/init"
+(cd "$work/initramfs" && find . | cpio -o -H newc --quiet | gzip -1 > "$work/initramfs.cpio.gz")
+cp "$here/guest.sh" "$work/guest.sh"
+cat > "$work/env.sh" <<ENV
+VCALIB_TOP=$top
+VCALIB_BUILD=$build
+VCALIB_HIL_CACHE=$cache
+VCALIB_KVER=$ver
+VCALIB_CHECKS="$*"
+ENV
+
+accel="-accel tcg,thread=multi -cpu max"
+if [ -d /sys/module/kvm_intel ] || [ -d /sys/module/kvm_amd ]; then accel="-accel kvm -cpu host"; fi
+echo "hil: booting $ver under qemu ($accel)"
+start=$(date +%s)
+timeout "${VCALIB_HIL_TIMEOUT:-540}" qemu-system-x86_64 $accel -smp 2 -m 1536 -nographic -no-reboot \
+  -bios /usr/share/qemu/qboot.rom -kernel "$cache/vmlinux-$ver" -initrd "$work/initramfs.cpio.gz" \
+  -append "console=ttyS0 panic=-1 quiet loglevel=3" \
+  -virtfs local,path=/,mount_tag=hostroot,security_model=none,readonly=on,multidevs=remap \
+  -virtfs local,path="$work",mount_tag=work,security_model=none,multidevs=remap \
+  -serial stdio -monitor none > "$work/console.log" 2>&1
+qrc=$?
+cat "$work/console.log" | tr -d '\r' | grep -v -E 'schedule_timeout: wrong timeout value|^\s*$' || true
+echo "hil: guest finished after $(( $(date +%s) - start )) s (qemu exit $qrc)"
+if [ ! -f "$work/rc" ]; then
+  if grep -q -E "init: cannot|Kernel panic" "$work/console.log"; then echo "hil: the guest failed to start"; exit 1; fi
+  if [ "$qrc" -eq 124 ]; then echo "hil: timed out"; exit 1; fi
+  echo "hil: SKIP: qemu could not run the guest (exit $qrc)"; exit 0
+fi
+exit "$(cat "$work/rc")"
