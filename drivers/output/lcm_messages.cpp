@@ -1,0 +1,130 @@
+// Pure conversions of a Calibration and the daemon's health into the public LCM messages.
+#include "drivers/output/lcm_messages.h"
+
+#include <cmath>
+#include <limits>
+
+#include "estimator/mounting.h"
+
+namespace vcalib {
+
+const char* toString(DriftLevel level) {
+  switch (level) {
+    case DriftLevel::kOk:
+      return "ok";
+    case DriftLevel::kWarning:
+      return "warning";
+    case DriftLevel::kAlarm:
+      return "alarm";
+  }
+  return "ok";
+}
+
+int8_t toMessageStatus(CalibrationStatus status) {
+  switch (status) {
+    case CalibrationStatus::kUncalibrated:
+      return extrinsics_t::STATUS_UNCALIBRATED;
+    case CalibrationStatus::kCalibrating:
+      return extrinsics_t::STATUS_CALIBRATING;
+    case CalibrationStatus::kCalibrated:
+      return extrinsics_t::STATUS_CALIBRATED;
+    case CalibrationStatus::kRecalibrating:
+      return extrinsics_t::STATUS_RECALIBRATING;
+    case CalibrationStatus::kInvalid:
+      return extrinsics_t::STATUS_INVALID;
+  }
+  return extrinsics_t::STATUS_INVALID;
+}
+
+namespace {
+
+int8_t toMessageDrift(DriftLevel level) {
+  switch (level) {
+    case DriftLevel::kOk:
+      return extrinsics_t::DRIFT_OK;
+    case DriftLevel::kWarning:
+      return extrinsics_t::DRIFT_WARNING;
+    case DriftLevel::kAlarm:
+      return extrinsics_t::DRIFT_ALARM;
+  }
+  return extrinsics_t::DRIFT_ALARM;
+}
+
+int32_t clampToInt32(int64_t v) {
+  if (v > std::numeric_limits<int32_t>::max()) return std::numeric_limits<int32_t>::max();
+  if (v < std::numeric_limits<int32_t>::min()) return std::numeric_limits<int32_t>::min();
+  return static_cast<int32_t>(v);
+}
+
+}  // namespace
+
+extrinsics_t toExtrinsicsMessage(const Calibration& c, const ExtrinsicsExtras& extras) {
+  extrinsics_t m;
+  m.utime = c.t_ns / 1000;
+  m.camera = extras.camera;
+  m.status = toMessageStatus(c.status);
+  m.progress_pct = static_cast<float>(c.progress_pct);
+
+  Eigen::Quaterniond q(c.R_VtoC);
+  q.normalize();
+  if (q.w() < 0) q.coeffs() = -q.coeffs();
+  m.q_VtoC[0] = q.w();
+  m.q_VtoC[1] = q.x();
+  m.q_VtoC[2] = q.y();
+  m.q_VtoC[3] = q.z();
+  for (int r = 0; r < 3; ++r)
+    for (int col = 0; col < 3; ++col) m.R_VtoC[3 * r + col] = c.R_VtoC(r, col);
+  const MountingAngles a = mountingFromRotation(c.R_VtoC);
+  m.yaw_deg = a.yaw_deg;
+  m.pitch_deg = a.pitch_deg;
+  m.roll_deg = a.roll_deg;
+
+  m.height_valid = c.height_m.has_value();
+  m.height_m = c.height_m ? *c.height_m : std::numeric_limits<double>::quiet_NaN();
+  for (int i = 0; i < 3; ++i) {
+    m.t_c[i] = c.t_c[i];
+    m.spread_deg[i] = c.spread_deg[i];
+  }
+  m.height_spread_m = c.height_spread_m;
+  m.measurements = clampToInt32(c.measurements);
+  m.frame_pairs_used = clampToInt32(extras.frame_pairs_used);
+  m.frames = extras.frames;
+
+  m.drift_deg = extras.drift_deg;
+  m.drift_level = toMessageDrift(extras.drift_level);
+
+  std::map<std::string, int64_t> merged = c.rejections;
+  for (const auto& [reason, count] : extras.rejections) merged[reason] += count;
+  m.num_rejections = clampToInt32(static_cast<int64_t>(merged.size()));
+  m.rejection_reason.reserve(merged.size());
+  m.rejection_count.reserve(merged.size());
+  for (const auto& [reason, count] : merged) {
+    m.rejection_reason.push_back(reason);
+    m.rejection_count.push_back(count);
+  }
+  return m;
+}
+
+status_t toStatusMessage(const HealthReport& h) {
+  status_t m;
+  m.utime = h.t_ns / 1000;
+  m.camera = h.camera;
+  m.camera_state = toString(h.camera_state);
+  m.vehicle_state = h.vehicle_state;
+  m.frame_rate_hz = static_cast<float>(h.frame_rate_hz);
+  m.frames_received = h.frames_received;
+  m.frames_dropped = h.frames_dropped;
+  m.frames_queue_dropped = h.frames_queue_dropped;
+  m.can_age_ms =
+      h.can_age_ns ? static_cast<float>(static_cast<double>(*h.can_age_ns) * 1e-6) : -1.0f;
+  m.can_frames = h.can_frames;
+  m.can_errors = h.can_errors;
+  m.gated_fraction = static_cast<float>(h.gated_fraction);
+  m.cpu_time_pct = static_cast<float>(h.cpu_time_pct);
+  m.cpu_time_s = h.cpu_time_s;
+  m.processing_ms = static_cast<float>(h.processing_ms);
+  m.summary = h.summary;
+  return m;
+}
+
+}  // namespace vcalib

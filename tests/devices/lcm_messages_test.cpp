@@ -1,0 +1,156 @@
+// Tests of the Calibration/health -> vcalib.extrinsics_t/status_t conversions.
+#include "drivers/output/lcm_messages.h"
+
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "estimator/mounting.h"
+
+namespace vcalib {
+namespace {
+
+Calibration makeCalibration() {
+  Calibration c;
+  c.t_ns = 1'234'567'891'234;
+  c.status = CalibrationStatus::kCalibrated;
+  c.progress_pct = 100.0;
+  c.R_VtoC = rotationFromMounting({2.0, 5.0, -1.0});
+  c.height_m = 1.35;
+  c.t_c = c.R_VtoC * Eigen::Vector3d(-1, 0, 0);
+  c.spread_deg = Eigen::Vector3d(0.1, 0.2, 0.3);
+  c.height_spread_m = 0.02;
+  c.frame_pairs_fed = 900;
+  c.measurements = 850;
+  c.rejections = {{"ransac_failed", 7}, {"too_few_matches", 3}};
+  return c;
+}
+
+// GIVEN a calibrated snapshot WHEN converted THEN every field carries the same meaning.
+TEST(LcmMessages, ExtrinsicsCarryRotationAnglesAndCounters) {
+  const Calibration c = makeCalibration();
+  ExtrinsicsExtras extras;
+  extras.camera = "front";
+  extras.frames = 12345;
+  extras.frame_pairs_used = 900;
+  extras.drift_deg = 0.7;
+  extras.drift_level = DriftLevel::kWarning;
+  extras.rejections = {{"yaw_rate_too_high", 11}, {"ransac_failed", 1}};
+  const extrinsics_t m = toExtrinsicsMessage(c, extras);
+
+  EXPECT_EQ(m.utime, 1'234'567'891);
+  EXPECT_EQ(m.camera, "front");
+  EXPECT_EQ(m.status, +extrinsics_t::STATUS_CALIBRATED);
+  EXPECT_FLOAT_EQ(m.progress_pct, 100.0f);
+  for (int r = 0; r < 3; ++r)
+    for (int k = 0; k < 3; ++k) EXPECT_EQ(m.R_VtoC[3 * r + k], c.R_VtoC(r, k));
+  // The quaternion rotates like R_VtoC and has w >= 0.
+  const Eigen::Quaterniond q(m.q_VtoC[0], m.q_VtoC[1], m.q_VtoC[2], m.q_VtoC[3]);
+  EXPECT_NEAR(q.norm(), 1.0, 1e-12);
+  EXPECT_GE(q.w(), 0.0);
+  EXPECT_TRUE(q.toRotationMatrix().isApprox(c.R_VtoC, 1e-12));
+  EXPECT_NEAR(m.yaw_deg, 2.0, 1e-9);
+  EXPECT_NEAR(m.pitch_deg, 5.0, 1e-9);
+  EXPECT_NEAR(m.roll_deg, -1.0, 1e-9);
+  EXPECT_TRUE(m.height_valid);
+  EXPECT_DOUBLE_EQ(m.height_m, 1.35);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_DOUBLE_EQ(m.t_c[i], c.t_c[i]);
+    EXPECT_DOUBLE_EQ(m.spread_deg[i], c.spread_deg[i]);
+  }
+  EXPECT_DOUBLE_EQ(m.height_spread_m, 0.02);
+  EXPECT_EQ(m.measurements, 850);
+  EXPECT_EQ(m.frame_pairs_used, 900);
+  EXPECT_EQ(m.frames, 12345);
+  EXPECT_DOUBLE_EQ(m.drift_deg, 0.7);
+  EXPECT_EQ(m.drift_level, +extrinsics_t::DRIFT_WARNING);
+
+  // Estimator and gate counters merged, a shared reason summed, sorted by reason.
+  ASSERT_EQ(m.num_rejections, 3);
+  ASSERT_EQ(m.rejection_reason.size(), 3u);
+  ASSERT_EQ(m.rejection_count.size(), 3u);
+  EXPECT_EQ(m.rejection_reason[0], "ransac_failed");
+  EXPECT_EQ(m.rejection_count[0], 8);
+  EXPECT_EQ(m.rejection_reason[1], "too_few_matches");
+  EXPECT_EQ(m.rejection_count[1], 3);
+  EXPECT_EQ(m.rejection_reason[2], "yaw_rate_too_high");
+  EXPECT_EQ(m.rejection_count[2], 11);
+}
+
+TEST(LcmMessages, QuaternionSignIsCanonicalForLargeRotations) {
+  Calibration c = makeCalibration();
+  c.R_VtoC = rotationFromMounting({179.0, 10.0, 3.0});
+  const extrinsics_t m = toExtrinsicsMessage(c, {});
+  const Eigen::Quaterniond q(m.q_VtoC[0], m.q_VtoC[1], m.q_VtoC[2], m.q_VtoC[3]);
+  EXPECT_GE(q.w(), 0.0);
+  EXPECT_TRUE(q.toRotationMatrix().isApprox(c.R_VtoC, 1e-12));
+}
+
+TEST(LcmMessages, MissingHeightIsInvalidAndNotANumber) {
+  Calibration c = makeCalibration();
+  c.height_m.reset();
+  const extrinsics_t m = toExtrinsicsMessage(c, {});
+  EXPECT_FALSE(m.height_valid);
+  EXPECT_TRUE(std::isnan(m.height_m));
+}
+
+TEST(LcmMessages, EveryStatusAndDriftLevelMapsToItsConstant) {
+  EXPECT_EQ(toMessageStatus(CalibrationStatus::kUncalibrated), +extrinsics_t::STATUS_UNCALIBRATED);
+  EXPECT_EQ(toMessageStatus(CalibrationStatus::kCalibrating), +extrinsics_t::STATUS_CALIBRATING);
+  EXPECT_EQ(toMessageStatus(CalibrationStatus::kCalibrated), +extrinsics_t::STATUS_CALIBRATED);
+  EXPECT_EQ(toMessageStatus(CalibrationStatus::kRecalibrating),
+            +extrinsics_t::STATUS_RECALIBRATING);
+  EXPECT_EQ(toMessageStatus(CalibrationStatus::kInvalid), +extrinsics_t::STATUS_INVALID);
+  Calibration c = makeCalibration();
+  ExtrinsicsExtras e;
+  e.drift_level = DriftLevel::kOk;
+  EXPECT_EQ(toExtrinsicsMessage(c, e).drift_level, +extrinsics_t::DRIFT_OK);
+  e.drift_level = DriftLevel::kAlarm;
+  EXPECT_EQ(toExtrinsicsMessage(c, e).drift_level, +extrinsics_t::DRIFT_ALARM);
+  EXPECT_STREQ(toString(DriftLevel::kAlarm), "alarm");
+}
+
+TEST(LcmMessages, StatusCarriesHealth) {
+  HealthReport h;
+  h.t_ns = 5'000'000'999;
+  h.camera = "front";
+  h.camera_state = SourceState::kStalled;
+  h.vehicle_state = "stale";
+  h.frame_rate_hz = 29.5;
+  h.frames_received = 100;
+  h.frames_dropped = 2;
+  h.frames_queue_dropped = 1;
+  h.can_age_ns = 12'500'000;
+  h.can_frames = 5000;
+  h.can_errors = 4;
+  h.gated_fraction = 0.25;
+  h.cpu_time_pct = 12.5;
+  h.cpu_time_s = 3.25;
+  h.processing_ms = 8.5;
+  h.summary = "calibrating 40%";
+  const status_t m = toStatusMessage(h);
+  EXPECT_EQ(m.utime, 5'000'000);
+  EXPECT_EQ(m.camera, "front");
+  EXPECT_EQ(m.camera_state, "stalled");
+  EXPECT_EQ(m.vehicle_state, "stale");
+  EXPECT_FLOAT_EQ(m.frame_rate_hz, 29.5f);
+  EXPECT_EQ(m.frames_received, 100);
+  EXPECT_EQ(m.frames_dropped, 2);
+  EXPECT_EQ(m.frames_queue_dropped, 1);
+  EXPECT_FLOAT_EQ(m.can_age_ms, 12.5f);
+  EXPECT_EQ(m.can_frames, 5000);
+  EXPECT_EQ(m.can_errors, 4);
+  EXPECT_FLOAT_EQ(m.gated_fraction, 0.25f);
+  EXPECT_FLOAT_EQ(m.cpu_time_pct, 12.5f);
+  EXPECT_DOUBLE_EQ(m.cpu_time_s, 3.25);
+  EXPECT_FLOAT_EQ(m.processing_ms, 8.5f);
+  EXPECT_EQ(m.summary, "calibrating 40%");
+}
+
+TEST(LcmMessages, StatusWithoutVehicleSampleHasNegativeAge) {
+  HealthReport h;
+  EXPECT_FLOAT_EQ(toStatusMessage(h).can_age_ms, -1.0f);
+}
+
+}  // namespace
+}  // namespace vcalib

@@ -1,0 +1,157 @@
+// Tests of LcmPublisher over LCM's in-process (memq://) and log-file (file://) providers.
+#include "drivers/output/lcm_publisher.h"
+
+#include <cerrno>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <lcm/lcm-cpp.hpp>
+
+#include "drivers/output/lcm_messages.h"
+#include "test_paths.h"
+
+namespace vcalib {
+namespace {
+
+TEST(LcmPublisher, DefaultChannelUpperCasesAndReplacesNonAlphanumerics) {
+  EXPECT_EQ(defaultChannel("EXTRINSICS", "front"), "VCALIB_EXTRINSICS_FRONT");
+  EXPECT_EQ(defaultChannel("STATUS", "rear-left cam.2"), "VCALIB_STATUS_REAR_LEFT_CAM_2");
+}
+
+struct Received {
+  std::vector<std::string> channels;
+  std::vector<extrinsics_t> extrinsics;
+  std::vector<status_t> status;
+  void onExtrinsics(const lcm::ReceiveBuffer*, const std::string& ch, const extrinsics_t* m) {
+    channels.push_back(ch);
+    extrinsics.push_back(*m);
+  }
+  void onStatus(const lcm::ReceiveBuffer*, const std::string& ch, const status_t* m) {
+    channels.push_back(ch);
+    status.push_back(*m);
+  }
+};
+
+// GIVEN a memq:// publisher WHEN it publishes THEN an in-process subscriber decodes the messages.
+TEST(LcmPublisher, MemqPublishesDecodableMessages) {
+  LcmPublisher pub("memq://", "VCALIB_EXTRINSICS_T", "VCALIB_STATUS_T");
+  EXPECT_EQ(pub.publishStatus(status_t{}), -ENOTCONN);
+  std::string why;
+  ASSERT_TRUE(pub.open(&why)) << why;
+  ASSERT_NE(pub.handle(), nullptr);
+  Received rx;
+  pub.handle()->subscribe("VCALIB_EXTRINSICS_T", &Received::onExtrinsics, &rx);
+  pub.handle()->subscribe("VCALIB_STATUS_T", &Received::onStatus, &rx);
+
+  Calibration c;
+  c.t_ns = 42'000;
+  c.status = CalibrationStatus::kCalibrating;
+  c.rejections = {{"too_few_matches", 5}};
+  ExtrinsicsExtras extras;
+  extras.camera = "t";
+  extras.frames = 77;
+  ASSERT_EQ(pub.publishExtrinsics(toExtrinsicsMessage(c, extras)), 0);
+  HealthReport h;
+  h.camera = "t";
+  h.camera_state = SourceState::kStreaming;
+  ASSERT_EQ(pub.publishStatus(toStatusMessage(h)), 0);
+  for (int i = 0; i < 2; ++i) ASSERT_GE(pub.handle()->handleTimeout(1000), 1);
+
+  ASSERT_EQ(rx.extrinsics.size(), 1u);
+  ASSERT_EQ(rx.status.size(), 1u);
+  EXPECT_EQ(rx.channels[0], "VCALIB_EXTRINSICS_T");
+  EXPECT_EQ(rx.extrinsics[0].utime, 42);
+  EXPECT_EQ(rx.extrinsics[0].frames, 77);
+  EXPECT_EQ(rx.extrinsics[0].status, +extrinsics_t::STATUS_CALIBRATING);
+  ASSERT_EQ(rx.extrinsics[0].num_rejections, 1);
+  EXPECT_EQ(rx.extrinsics[0].rejection_reason[0], "too_few_matches");
+  EXPECT_EQ(rx.extrinsics[0].rejection_count[0], 5);
+  EXPECT_EQ(rx.status[0].camera_state, "streaming");
+  EXPECT_EQ(pub.publishErrors(), 0);
+}
+
+TEST(LcmPublisher, RefusesInconsistentRejectionArrays) {
+  LcmPublisher pub("memq://", "A", "B");
+  ASSERT_TRUE(pub.open(nullptr));
+  extrinsics_t m;
+  m.num_rejections = 2;
+  m.rejection_reason = {"x"};
+  m.rejection_count = {1};
+  EXPECT_EQ(pub.publishExtrinsics(m), -EINVAL);
+}
+
+// GIVEN a file:// publisher WHEN it publishes and closes THEN lcm::LogFile reads the messages back.
+TEST(LcmPublisher, FileProviderWritesAReadableLog) {
+  const std::string path = test::scratchDir() + "/out.lcm";
+  {
+    LcmPublisher pub("file://" + path + "?mode=w", "EXT", "STAT");
+    std::string why;
+    ASSERT_TRUE(pub.open(&why)) << why;
+    for (int i = 0; i < 3; ++i) {
+      HealthReport h;
+      h.t_ns = (i + 1) * 1'000'000'000LL;
+      h.frames_received = 10 * i;
+      ASSERT_EQ(pub.publishStatus(toStatusMessage(h)), 0);
+    }
+    Calibration c;
+    c.height_m = 1.5;
+    ASSERT_EQ(pub.publishExtrinsics(toExtrinsicsMessage(c, {})), 0);
+  }
+  lcm::LogFile log(path, "r");
+  ASSERT_TRUE(log.good());
+  int statuses = 0, extrinsics = 0;
+  while (const lcm::LogEvent* ev = log.readNextEvent()) {
+    if (ev->channel == "STAT") {
+      status_t m;
+      ASSERT_EQ(m.decode(ev->data, 0, ev->datalen), ev->datalen);
+      EXPECT_EQ(m.utime, (statuses + 1) * 1'000'000LL);
+      EXPECT_EQ(m.frames_received, 10 * statuses);
+      ++statuses;
+    } else {
+      ASSERT_EQ(ev->channel, "EXT");
+      extrinsics_t m;
+      ASSERT_EQ(m.decode(ev->data, 0, ev->datalen), ev->datalen);
+      EXPECT_TRUE(m.height_valid);
+      EXPECT_DOUBLE_EQ(m.height_m, 1.5);
+      ++extrinsics;
+    }
+  }
+  EXPECT_EQ(statuses, 3);
+  EXPECT_EQ(extrinsics, 1);
+}
+
+TEST(LcmPublisher, FileInMissingFolderFailsNamingTheUrl) {
+  const std::string url = "file://" + test::scratchDir() + "/no/such/dir/out.lcm?mode=w";
+  LcmPublisher pub(url, "EXT", "STAT");
+  std::string why;
+  EXPECT_FALSE(pub.open(&why));
+  EXPECT_NE(why.find(url), std::string::npos) << why;
+  EXPECT_EQ(pub.state(), LcmPublisher::State::kClosed);
+  EXPECT_EQ(pub.publishStatus(status_t{}), -ENOTCONN);
+}
+
+TEST(LcmPublisher, UdpmFailureExplainsTheMulticastRouteFix) {
+  const std::string msg = lcmCreateFailureMessage("");
+  EXPECT_NE(msg.find("multicast"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("ip route add 239.0.0.0/8 dev lo"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("memq://"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("file://"), std::string::npos) << msg;
+  // A udpm URL that cannot start (unparsable group address; nothing is sent).
+  LcmPublisher pub("udpm://not-an-address:7667?ttl=0", "EXT", "STAT");
+  std::string why;
+  ASSERT_FALSE(pub.open(&why));
+  EXPECT_NE(why.find("ip route add 239.0.0.0/8 dev lo"), std::string::npos) << why;
+  EXPECT_NE(why.find("udpm://not-an-address:7667?ttl=0"), std::string::npos) << why;
+}
+
+TEST(LcmPublisher, RejectsEmptyOrEqualChannels) {
+  std::string why;
+  EXPECT_FALSE(LcmPublisher("memq://", "", "S").open(&why));
+  EXPECT_NE(why.find("channel"), std::string::npos);
+  EXPECT_FALSE(LcmPublisher("memq://", "X", "X").open(&why));
+  EXPECT_NE(why.find("'X'"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace vcalib
