@@ -18,6 +18,13 @@ struct CanFrame {
   std::array<uint8_t, 64> data{};
 };
 
+/// A CAN identifier as used for receive filters and message lookup.
+struct CanId {
+  uint32_t id = 0;        ///< 11-bit or 29-bit identifier (no flag bits)
+  bool extended = false;  ///< 29-bit identifier
+  bool operator==(const CanId&) const = default;
+};
+
 /// "ID#DATA" as candump writes it (e.g. "0B4#0000000000001234", "1ABCDEF0##1...").
 std::string toCandumpString(const CanFrame& frame);
 
