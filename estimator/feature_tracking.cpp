@@ -1,0 +1,81 @@
+// Shi-Tomasi corners and pyramidal KLT tracking with predicted initial flow.
+#include "estimator/feature_tracking.h"
+
+#include <opencv2/imgproc.hpp>
+#include <opencv2/video/tracking.hpp>
+
+namespace vcalib {
+
+bool TrackerOptions::isValid(std::string* why) const {
+  auto fail = [&](const char* msg) {
+    if (why) *why = msg;
+    return false;
+  };
+  if (max_corners < 2) return fail("tracker.max_corners must be >= 2");
+  if (!(quality_level > 0 && quality_level < 1)) return fail("tracker.quality_level in (0, 1)");
+  if (!(min_distance_px >= 1)) return fail("tracker.min_distance_px must be >= 1");
+  if (win_size_px < 5 || win_size_px % 2 == 0) return fail("tracker.win_size_px: odd, >= 5");
+  if (pyramid_levels < 0 || pyramid_levels > 6) return fail("tracker.pyramid_levels in [0, 6]");
+  if (max_iterations < 1) return fail("tracker.max_iterations must be >= 1");
+  if (!(epsilon_px > 0)) return fail("tracker.epsilon_px must be > 0");
+  if (!(max_error > 0)) return fail("tracker.max_error must be > 0");
+  if (!(min_eig_threshold > 0)) return fail("tracker.min_eig_threshold must be > 0");
+  return true;
+}
+
+FeatureTracker::FeatureTracker(const TrackerOptions& options) : options_(options) {}
+
+const std::vector<cv::Mat>& FeatureTracker::pyramid(const Frame& f, std::vector<cv::Mat>* storage) {
+  // The current frame of the last pair is usually the previous frame of this one.
+  if (f.t_ns == last_t_ns_ && f.sequence == last_seq_ && f.gray.data == last_data_ &&
+      !pyr_last_.empty())
+    return pyr_last_;
+  cv::buildOpticalFlowPyramid(f.gray, *storage,
+                              cv::Size(options_.win_size_px, options_.win_size_px),
+                              options_.pyramid_levels, true);
+  return *storage;
+}
+
+Tracks FeatureTracker::track(const Frame& prev, const Frame& cur, const FlowPrediction& predict) {
+  Tracks out;
+  std::vector<cv::Point2f> p0;
+  cv::goodFeaturesToTrack(prev.gray, p0, options_.max_corners, options_.quality_level,
+                          options_.min_distance_px);
+  const std::vector<cv::Mat>& pyr_prev = pyramid(prev, &pyr_tmp_);
+  cv::buildOpticalFlowPyramid(cur.gray, pyr_cur_,
+                              cv::Size(options_.win_size_px, options_.win_size_px),
+                              options_.pyramid_levels, true);
+  if (!p0.empty()) {
+    std::vector<cv::Point2f> p1(p0.size());
+    int flags = 0;
+    if (predict) {
+      for (size_t i = 0; i < p0.size(); ++i)
+        if (!predict(p0[i], &p1[i])) p1[i] = p0[i];
+      flags = cv::OPTFLOW_USE_INITIAL_FLOW;
+    }
+    std::vector<uchar> status;
+    std::vector<float> err;
+    cv::calcOpticalFlowPyrLK(pyr_prev, pyr_cur_, p0, p1, status, err,
+                             cv::Size(options_.win_size_px, options_.win_size_px),
+                             options_.pyramid_levels,
+                             cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS,
+                                              options_.max_iterations, options_.epsilon_px),
+                             flags, options_.min_eig_threshold);
+    const float w = static_cast<float>(cur.gray.cols - 1),
+                h = static_cast<float>(cur.gray.rows - 1);
+    for (size_t i = 0; i < p0.size(); ++i) {
+      if (!status[i] || !(err[i] < options_.max_error)) continue;
+      if (!(p1[i].x >= 0 && p1[i].y >= 0 && p1[i].x <= w && p1[i].y <= h)) continue;
+      out.prev_px.push_back(p0[i]);
+      out.cur_px.push_back(p1[i]);
+    }
+  }
+  // Keep the current pyramid for the next pair (swap, no copy).
+  pyr_last_.swap(pyr_cur_);
+  last_t_ns_ = cur.t_ns;
+  last_seq_ = cur.sequence;
+  last_data_ = cur.gray.data;
+  return out;
+}
+
+}  // namespace vcalib
