@@ -1,0 +1,90 @@
+// ImageFolderSource: a FrameSource over a folder of image files with a timestamp file or a fixed
+// rate.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "drivers/camera/frame_source.h"
+
+namespace vcalib::recorded {
+
+struct ImageFolderOptions {
+  /// Frame rate for t_ns = index / fps when there is no timestamp file; 0: the file is required.
+  double fixed_fps = 0.0;
+  /// Timestamp file; "" means <image folder>/timestamps.txt (used when it exists).
+  std::string timestamps_path;
+  int64_t start_index = 0;  ///< first frame delivered, index into the sorted images
+  int64_t max_frames = 0;   ///< deliver at most this many frames (0: all)
+  int expected_width = 0;   ///< required image size, px (0: the size of the first image)
+  int expected_height = 0;
+
+  bool isValid(std::string* why) const;
+};
+
+/// Reads DIR/*.{png,jpg,jpeg,pgm} (or DIR/frames/... when DIR has a frames/ folder, as the
+/// simulator's drive writer lays it out) in name order (numeric order when every name is a
+/// number), as 8-bit grey. open() validates the folder: at least one image, the timestamp file
+/// (one per image, strictly increasing) or a fixed rate, the start index, and the first image's
+/// size. read() fails with -EIO on an unreadable image or one whose size differs, naming the
+/// file; it does not skip it.
+class ImageFolderSource : public FrameSource {
+ public:
+  ImageFolderSource(std::string dir, ImageFolderOptions options = {});
+  ~ImageFolderSource() override;
+  ImageFolderSource(const ImageFolderSource&) = delete;
+  ImageFolderSource& operator=(const ImageFolderSource&) = delete;
+
+  /// 0, or -ENOENT (folder or timestamp file missing), -EINVAL (invalid content); see lastError().
+  int open() override;
+  void close() override;
+  /// 0 with the next frame; -ENODATA at the end; -EIO on a bad image; -EBADF when not open.
+  int read(Frame* frame, int timeout_ms) override;
+  SourceState state() const override { return state_; }
+  FrameSourceStats stats() const override { return stats_; }
+  std::optional<int64_t> frameCount() const override;
+  int64_t framePeriodNs() const override;
+
+  /// The last error, naming the file (and line) and the problem; "" when none.
+  const std::string& lastError() const { return error_; }
+  /// The folder the images are read from (DIR or DIR/frames), valid after open().
+  const std::string& imageDir() const { return image_dir_; }
+  /// All images of the folder in delivery order and their timestamps, valid after open().
+  const std::vector<std::string>& files() const { return files_; }
+  const std::vector<int64_t>& timestampsNs() const { return t_ns_; }
+  /// Image size (from the first delivered image), valid after open().
+  int width() const { return width_; }
+  int height() const { return height_; }
+
+ private:
+  int failOpen(int err, const std::string& msg);
+
+  std::string dir_;
+  ImageFolderOptions options_;
+  std::string log_prefix_;
+  SourceState state_ = SourceState::kClosed;
+  FrameSourceStats stats_;
+  std::string error_;
+  std::string image_dir_;
+  std::vector<std::string> files_;
+  std::vector<int64_t> t_ns_;
+  int64_t next_ = 0;  ///< index of the next image to deliver
+  int64_t end_ = 0;   ///< one past the last image to deliver
+  int width_ = 0, height_ = 0;
+  int64_t period_ns_ = 0;
+};
+
+/// Median (the upper one for an even count) difference of consecutive timestamps, ns (0 for
+/// fewer than two).
+int64_t medianPeriodNs(const std::vector<int64_t>& t_ns);
+
+/// Sorts image file names: numerically when every stem is a decimal number, else by name.
+/// False with *why when two names have the same number (e.g. "7.png" and "007.png").
+bool sortImageNames(std::vector<std::string>* names, std::string* why);
+
+/// True for the extensions ImageFolderSource reads (.png, .jpg, .jpeg, .pgm, any case).
+bool isImageFileName(const std::string& name);
+
+}  // namespace vcalib::recorded
