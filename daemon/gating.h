@@ -1,0 +1,58 @@
+// Frame-pair gates: straight, steady, fast-enough driving with fresh vehicle data and no drop.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "daemon/vehicle_buffer.h"
+#include "estimator/types.h"
+
+namespace vcalib {
+
+/// Thresholds of the gates (configuration `gating:`).
+struct GateOptions {
+  double min_speed_m_s = 5.0;                ///< slower pairs carry too little translation
+  double max_yaw_rate_rad_s = 0.01;          ///< |yaw rate| above this is not straight driving
+  double max_accel_m_s2 = 0.5;               ///< |acceleration| above this pitches the body
+  int64_t max_vehicle_gap_ns = 200'000'000;  ///< vehicle data older or sparser than this is stale
+  bool require_vehicle = true;  ///< false: no vehicle source, only the frame gates apply
+
+  bool isValid(std::string* why) const;
+};
+
+/// Why a frame pair was rejected (kPass: it was not).
+enum class GateReason {
+  kPass,
+  kFramesNotConsecutive,  ///< a frame was dropped between them (driver or queue)
+  kFrameTimeInvalid,      ///< timestamps not increasing
+  kVehicleStale,          ///< vehicle data missing, too old or with a gap
+  kSpeedTooLow,
+  kYawRateTooHigh,
+  kAccelTooHigh,
+};
+inline constexpr int kGateReasonCount = 7;
+
+/// Stable snake_case name, as counted and published ("speed_too_low", ...).
+const char* toString(GateReason reason);
+
+/// The frames follow each other with no drop between them.
+bool gateConsecutive(const Frame& prev, const Frame& cur);
+/// The frame timestamps increase.
+bool gateFrameTime(const Frame& prev, const Frame& cur);
+/// Speed and yaw rate cover the interval with no gap above max_vehicle_gap_ns.
+bool gateVehicleFresh(const IntervalMotion& motion, const GateOptions& options);
+/// Mean speed >= min_speed_m_s.
+bool gateSpeed(const IntervalMotion& motion, const GateOptions& options);
+/// |mean yaw rate| <= max_yaw_rate_rad_s.
+bool gateYawRate(const IntervalMotion& motion, const GateOptions& options);
+/// |acceleration| <= max_accel_m_s2 (an unknown acceleration fails).
+bool gateAccel(const IntervalMotion& motion, const GateOptions& options);
+
+/// Applies every gate in the order of GateReason; the first that fails is the reason.
+GateReason gatePair(const Frame& prev, const Frame& cur, const IntervalMotion& motion,
+                    const GateOptions& options);
+
+/// Estimator input from the measured motion (speed_known only when speed was measured).
+PairMotion toPairMotion(const IntervalMotion& motion);
+
+}  // namespace vcalib
