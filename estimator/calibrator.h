@@ -28,7 +28,21 @@ struct CalibratorOptions {
   double drift_threshold_deg = 0.5;   ///< recent measurements vs estimate
   double drift_min_duration_s = 3.0;  ///< for at least this long
   MeasurerOptions measurer;           ///< per-pair stages
-  // (The estimator adds its own tunables here, each with a default and a check.)
+  // Recursive filter (paper 003 Sec. IV, estimator/robust_filter.h).
+  double filter_accept_fraction = 0.5;  ///< share of measurements inside the window (paper: 50%)
+  double filter_window_gain = 0.05;     ///< log-step of the window half width per measurement
+  double filter_min_gain = 0.01;        ///< floor of the recursive-average gain (1/n before)
+  double filter_average_window_scale = 2.0;  ///< averaging window / 50% window (1: paper-literal)
+  int filter_bootstrap_count = 9;            ///< measurements whose median initialises the filter
+  double rotation_window_min_deg = 0.005;    ///< smallest rotation window half width
+  double rotation_window_max_deg = 5.0;      ///< largest rotation window half width
+  double height_window_min_frac = 0.001;     ///< smallest height window, fraction of nominal
+  double height_window_max_frac = 0.3;       ///< largest height window, fraction of nominal
+  double invalid_height_hysteresis_frac = 0.05;  ///< height hysteresis of "invalid"
+  int recalibration_min_measurements = 30;       ///< accepted measurements to leave "recalibrating"
+  double drift_window_s = 2.0;                   ///< recent measurements compared with the estimate
+  int drift_min_samples = 10;                    ///< fewer recent measurements: no drift decision
+  double drift_height_threshold_frac = 0.05;     ///< height drift threshold, fraction of estimate
 
   bool isValid(std::string* why) const;
 };

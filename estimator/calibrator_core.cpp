@@ -1,0 +1,406 @@
+// CalibratorCore: filters, drift detection and status of the calibrator (see calibrator_core.h).
+#include "estimator/calibrator_core.h"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+namespace vcalib {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+constexpr size_t kMaxRecent = 4096;  // memory bound of the drift buffer, whatever the frame rate
+
+bool fail(std::string* why, const std::string& text) {
+  if (why) *why = text;
+  return false;
+}
+
+Eigen::Matrix3d headingFrame(double yaw_deg) {
+  return Eigen::AngleAxisd(yaw_deg * kDeg, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+}
+
+double median(std::vector<double> v) {
+  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+  std::nth_element(v.begin(), mid, v.end());
+  if (v.size() % 2 == 1) return *mid;
+  return 0.5 * (*mid + *std::max_element(v.begin(), mid));
+}
+
+bool isRotation(const Eigen::Matrix3d& R) {
+  return R.allFinite() && (R.transpose() * R - Eigen::Matrix3d::Identity()).norm() < 1e-6 &&
+         R.determinant() > 0.0;
+}
+
+// Spread of psi (x longitudinal, y lateral, z up; rad) as yaw, pitch, roll in degrees.
+Eigen::Vector3d spreadYprDeg(const Eigen::VectorXd& psi_spread) {
+  return Eigen::Vector3d(psi_spread(2), psi_spread(1), psi_spread(0)) / kDeg;
+}
+
+}  // namespace
+
+bool validateCalibratorTunables(const CalibratorOptions& o, std::string* why) {
+  if (!(o.max_rotation_from_nominal_deg > 0.0 && o.max_rotation_from_nominal_deg < 90.0))
+    return fail(why, "max_rotation_from_nominal_deg must be in (0, 90)");
+  if (!(o.max_height_error_frac > 0.0 && o.max_height_error_frac < 1.0))
+    return fail(why, "max_height_error_frac must be in (0, 1)");
+  if (!(o.invalid_hysteresis_deg >= 0.0 &&
+        o.invalid_hysteresis_deg < o.max_rotation_from_nominal_deg))
+    return fail(why, "invalid_hysteresis_deg must be in [0, max_rotation_from_nominal_deg)");
+  if (!(o.invalid_height_hysteresis_frac >= 0.0 &&
+        o.invalid_height_hysteresis_frac < o.max_height_error_frac))
+    return fail(why, "invalid_height_hysteresis_frac must be in [0, max_height_error_frac)");
+  if (o.min_measurements < 1) return fail(why, "min_measurements must be >= 1");
+  if (!(o.max_spread_deg > 0.0)) return fail(why, "max_spread_deg must be positive");
+  if (!(o.drift_threshold_deg > 0.0)) return fail(why, "drift_threshold_deg must be positive");
+  if (!(o.drift_min_duration_s >= 0.0 && o.drift_min_duration_s < 3600.0))
+    return fail(why, "drift_min_duration_s must be in [0, 3600)");
+  if (!(o.drift_window_s > 0.0 && o.drift_window_s < 3600.0))
+    return fail(why, "drift_window_s must be in (0, 3600)");
+  if (o.drift_min_samples < 1) return fail(why, "drift_min_samples must be >= 1");
+  if (!(o.drift_height_threshold_frac > 0.0))
+    return fail(why, "drift_height_threshold_frac must be positive");
+  if (o.recalibration_min_measurements < 1)
+    return fail(why, "recalibration_min_measurements must be >= 1");
+  if (!(o.rotation_window_min_deg > 0.0 && o.rotation_window_max_deg >= o.rotation_window_min_deg &&
+        o.rotation_window_max_deg <= 45.0))
+    return fail(why, "rotation_window_min_deg/max_deg must satisfy 0 < min <= max <= 45");
+  if (!(o.height_window_min_frac > 0.0 && o.height_window_max_frac >= o.height_window_min_frac &&
+        o.height_window_max_frac <= 1.0))
+    return fail(why, "height_window_min_frac/max_frac must satisfy 0 < min <= max <= 1");
+  std::string inner;
+  if (!rotationFilterOptions(o).isValid(&inner)) return fail(why, "filter_*: " + inner);
+  return true;
+}
+
+RobustFilterOptions rotationFilterOptions(const CalibratorOptions& o) {
+  RobustFilterOptions f;
+  f.accept_fraction = o.filter_accept_fraction;
+  f.window_gain = o.filter_window_gain;
+  f.min_gain = o.filter_min_gain;
+  f.average_window_scale = o.filter_average_window_scale;
+  f.bootstrap_count = o.filter_bootstrap_count;
+  f.min_window = o.rotation_window_min_deg * kDeg;
+  f.max_window = o.rotation_window_max_deg * kDeg;
+  return f;
+}
+
+RobustFilterOptions heightFilterOptions(const CalibratorOptions& o, double nominal_height_m) {
+  RobustFilterOptions f = rotationFilterOptions(o);
+  f.min_window = o.height_window_min_frac * nominal_height_m;
+  f.max_window = o.height_window_max_frac * nominal_height_m;
+  return f;
+}
+
+Eigen::Vector3d rotationCorrection(const Eigen::Matrix3d& R_nominal_VtoC,
+                                   const Eigen::Matrix3d& R_VtoC, double nominal_yaw_deg) {
+  // Camera axes in VCS are R^T: Exp(H psi) = R^T R_nominal.
+  const Eigen::AngleAxisd aa(Eigen::Matrix3d(R_VtoC.transpose() * R_nominal_VtoC));
+  return headingFrame(nominal_yaw_deg).transpose() * (aa.angle() * aa.axis());
+}
+
+Eigen::Matrix3d applyRotationCorrection(const Eigen::Matrix3d& R_nominal_VtoC,
+                                        const Eigen::Vector3d& psi, double nominal_yaw_deg) {
+  const Eigen::Vector3d phi = headingFrame(nominal_yaw_deg) * psi;
+  const double angle = phi.norm();
+  const Eigen::Matrix3d E = angle > 0.0 ? Eigen::AngleAxisd(angle, phi / angle).toRotationMatrix()
+                                        : Eigen::Matrix3d::Identity();
+  return R_nominal_VtoC * E.transpose();
+}
+
+CalibratorCore::CalibratorCore(const Mounting& nominal, const CalibratorOptions& options)
+    : nominal_(nominal),
+      R_nominal_(rotationFromMounting(nominal.angles)),
+      options_(options),
+      rotation_filter_(3, rotationFilterOptions(options)),
+      height_filter_(1, heightFilterOptions(options, nominal.height_m)) {
+  publish(0);
+}
+
+double CalibratorCore::heightPrior() const {
+  return height_filter_.initialized() ? height_filter_.estimate()(0) : nominal_.height_m;
+}
+
+const Calibration& CalibratorCore::reject(int64_t t_ns, const std::string& reason) {
+  ++calibration_.frame_pairs_fed;
+  ++calibration_.rejections[reason.empty() ? "unspecified" : reason];
+  publish(t_ns);
+  return calibration_;
+}
+
+const Calibration& CalibratorCore::update(int64_t t_ns, const PairMeasurement& m) {
+  if (!m.ok) return reject(t_ns, m.rejection);
+  if (!isRotation(m.R_VtoC)) return reject(t_ns, "invalid_measurement");
+  ++calibration_.frame_pairs_fed;
+
+  const Eigen::Vector3d psi = rotationCorrection(R_nominal_, m.R_VtoC, nominal_.angles.yaw_deg);
+  std::vector<RobustFilter::Verdict> verdicts;
+  rotation_filter_.update(psi, &verdicts);
+  if (std::find(verdicts.begin(), verdicts.end(), RobustFilter::Verdict::kRejected) !=
+      verdicts.end())
+    ++calibration_.rejections["outside_filter_window"];
+
+  std::optional<double> height;
+  if (m.height_m) {
+    if (std::isfinite(*m.height_m) && *m.height_m > 0.0) {
+      height = *m.height_m;
+      height_filter_.update(Eigen::VectorXd::Constant(1, *height), &verdicts);
+      if (verdicts[0] == RobustFilter::Verdict::kRejected)
+        ++calibration_.rejections["height_outside_filter_window"];
+    } else {
+      ++calibration_.rejections["invalid_height"];
+    }
+  }
+  if (phase_ == Phase::kUncalibrated) phase_ = Phase::kCalibrating;
+  addRecent(t_ns, psi, height);
+  detectDrift(t_ns);
+  updatePhase();
+  updateInvalid();
+  publish(t_ns);
+  return calibration_;
+}
+
+void CalibratorCore::addRecent(int64_t t_ns, const Eigen::Vector3d& psi,
+                               std::optional<double> height_m) {
+  if (!recent_.empty() && t_ns < recent_.back().t_ns) {  // clock went back: start over
+    recent_.clear();
+    drift_since_ns_.reset();
+  }
+  recent_.push_back({t_ns, psi, height_m});
+  const auto window_ns = static_cast<int64_t>(options_.drift_window_s * 1e9);
+  while (!recent_.empty() &&
+         (recent_.front().t_ns < t_ns - window_ns || recent_.size() > kMaxRecent))
+    recent_.pop_front();
+}
+
+void CalibratorCore::detectDrift(int64_t t_ns) {
+  if (phase_ != Phase::kCalibrated ||
+      static_cast<int>(recent_.size()) < options_.drift_min_samples) {
+    drift_since_ns_.reset();
+    return;
+  }
+  std::vector<double> values;
+  values.reserve(recent_.size());
+  Eigen::Vector3d recent_psi;
+  for (int d = 0; d < 3; ++d) {
+    values.clear();
+    for (const Recent& r : recent_) values.push_back(r.psi(d));
+    recent_psi(d) = median(values);
+  }
+  values.clear();
+  for (const Recent& r : recent_)
+    if (r.height_m) values.push_back(*r.height_m);
+  std::optional<double> recent_height;
+  if (static_cast<int>(values.size()) >= options_.drift_min_samples) recent_height = median(values);
+
+  // Compare with the estimate at the start of the disagreement, so that the filter slowly
+  // following the change does not hide it.
+  const Eigen::Vector3d reference_psi =
+      drift_since_ns_ ? drift_reference_psi_ : Eigen::Vector3d(rotation_filter_.estimate());
+  const std::optional<double> reference_height =
+      drift_since_ns_
+          ? drift_reference_height_m_
+          : (height_filter_.initialized() ? std::optional<double>(height_filter_.estimate()(0))
+                                          : std::nullopt);
+  const bool rotation_drift =
+      (recent_psi - reference_psi).norm() > options_.drift_threshold_deg * kDeg;
+  const bool height_drift = recent_height && reference_height &&
+                            std::abs(*recent_height - *reference_height) >
+                                options_.drift_height_threshold_frac * *reference_height;
+  if (!rotation_drift && !height_drift) {
+    drift_since_ns_.reset();
+    return;
+  }
+  if (!drift_since_ns_) {
+    drift_since_ns_ = t_ns;
+    drift_reference_psi_ = reference_psi;
+    drift_reference_height_m_ = reference_height;
+  }
+  if (static_cast<double>(t_ns - *drift_since_ns_) < options_.drift_min_duration_s * 1e9) return;
+
+  // Drift confirmed: re-initialise from the recent measurements (fast re-convergence).
+  std::vector<Eigen::VectorXd> psis, heights;
+  for (const Recent& r : recent_) {
+    psis.emplace_back(r.psi);
+    if (r.height_m) heights.emplace_back(Eigen::VectorXd::Constant(1, *r.height_m));
+  }
+  rotation_filter_.bootstrapFrom(psis);
+  if (!heights.empty()) height_filter_.bootstrapFrom(heights);
+  accepted_at_reinit_ = rotation_filter_.accepted();
+  ++calibration_.rejections["drift_detected"];
+  phase_ = Phase::kRecalibrating;
+  drift_since_ns_.reset();
+}
+
+void CalibratorCore::updatePhase() {
+  if (!rotation_filter_.initialized()) return;
+  const bool spread_ok = rotation_filter_.spread().maxCoeff() <= options_.max_spread_deg * kDeg;
+  const int64_t n = rotation_filter_.accepted();
+  if (phase_ == Phase::kCalibrating && spread_ok && n >= options_.min_measurements)
+    phase_ = Phase::kCalibrated;
+  if (phase_ == Phase::kRecalibrating && spread_ok &&
+      n - accepted_at_reinit_ >= options_.recalibration_min_measurements)
+    phase_ = Phase::kCalibrated;
+}
+
+void CalibratorCore::updateInvalid() {
+  if (!rotation_filter_.initialized()) {
+    invalid_ = false;
+    return;
+  }
+  const double angle_deg = rotation_filter_.estimate().norm() / kDeg;
+  const double height_err =
+      height_filter_.initialized()
+          ? std::abs(height_filter_.estimate()(0) - nominal_.height_m) / nominal_.height_m
+          : 0.0;
+  if (!invalid_) {
+    invalid_ = angle_deg > options_.max_rotation_from_nominal_deg ||
+               height_err > options_.max_height_error_frac;
+  } else {
+    invalid_ =
+        !(angle_deg < options_.max_rotation_from_nominal_deg - options_.invalid_hysteresis_deg &&
+          height_err < options_.max_height_error_frac - options_.invalid_height_hysteresis_frac);
+  }
+}
+
+void CalibratorCore::publish(int64_t t_ns) {
+  Calibration& c = calibration_;
+  c.t_ns = t_ns;
+  switch (phase_) {
+    case Phase::kUncalibrated:
+      c.status = CalibrationStatus::kUncalibrated;
+      break;
+    case Phase::kCalibrating:
+      c.status = CalibrationStatus::kCalibrating;
+      break;
+    case Phase::kCalibrated:
+      c.status = CalibrationStatus::kCalibrated;
+      break;
+    case Phase::kRecalibrating:
+      c.status = CalibrationStatus::kRecalibrating;
+      break;
+  }
+  if (invalid_) c.status = CalibrationStatus::kInvalid;
+
+  const bool init = rotation_filter_.initialized();
+  const int64_t n = init ? rotation_filter_.accepted() : 0;
+  const bool recal = phase_ == Phase::kRecalibrating;
+  const int64_t needed =
+      recal ? options_.recalibration_min_measurements : options_.min_measurements;
+  const int64_t have = recal ? n - accepted_at_reinit_ : n;
+  if (phase_ == Phase::kCalibrated) {
+    c.progress_pct = 100.0;
+  } else if (phase_ == Phase::kUncalibrated) {
+    c.progress_pct = 0.0;
+  } else {  // not yet there: below 100 even when only the spread is missing
+    c.progress_pct =
+        std::min(99.0, 100.0 * static_cast<double>(have) / static_cast<double>(needed));
+  }
+  const Eigen::Vector3d psi =
+      init ? Eigen::Vector3d(rotation_filter_.estimate()) : Eigen::Vector3d::Zero();
+  c.R_VtoC = applyRotationCorrection(R_nominal_, psi, nominal_.angles.yaw_deg);
+  c.q_VtoC = Eigen::Quaterniond(c.R_VtoC).normalized();
+  c.mount = mountingFromRotation(c.R_VtoC);
+  c.t_c = -c.R_VtoC.col(0);  // paper eq. 15 sign: forward motion seen from the camera
+  c.spread_deg = init ? spreadYprDeg(rotation_filter_.spread()) : Eigen::Vector3d::Zero();
+  if (height_filter_.initialized()) {
+    c.height_m = height_filter_.estimate()(0);
+    c.height_spread_m = height_filter_.spread()(0);
+  } else {
+    c.height_m.reset();
+    c.height_spread_m = 0.0;
+  }
+  c.measurements = n;
+}
+
+CalibratorState CalibratorCore::state() const {
+  CalibratorState s;
+  s.status = calibration_.status;
+  if (rotation_filter_.initialized()) {
+    s.rotvec_est = rotation_filter_.estimate();
+    s.rotvec_window = rotation_filter_.window();
+    s.measurements = rotation_filter_.accepted();
+    s.spread_deg = calibration_.spread_deg;
+  }
+  if (height_filter_.initialized()) {
+    s.height_known = true;
+    s.height_est_m = height_filter_.estimate()(0);
+    s.height_window_m = height_filter_.window()(0);
+    s.height_spread_m = height_filter_.spread()(0);
+  }
+  return s;
+}
+
+bool CalibratorCore::restore(const CalibratorState& s, std::string* why) {
+  if (s.version != 1)
+    return fail(why, "state version " + std::to_string(s.version) + " is not supported (1)");
+  const int status = static_cast<int>(s.status);
+  if (status < static_cast<int>(CalibrationStatus::kUncalibrated) ||
+      status > static_cast<int>(CalibrationStatus::kInvalid))
+    return fail(why, "state status " + std::to_string(status) + " is unknown");
+  if (s.measurements < 0) return fail(why, "state measurements is negative");
+
+  RobustFilter rotation(3, rotationFilterOptions(options_));
+  RobustFilter height(1, heightFilterOptions(options_, nominal_.height_m));
+  Phase phase = Phase::kUncalibrated;
+  if (s.measurements == 0) {
+    if (s.status != CalibrationStatus::kUncalibrated && s.status != CalibrationStatus::kCalibrating)
+      return fail(why, std::string("state status ") + toString(s.status) +
+                           " with no accepted measurements");
+  } else {
+    if (!s.rotvec_est.allFinite() || !s.spread_deg.allFinite())
+      return fail(why, "state rotation is not finite");
+    if (s.rotvec_est.norm() / kDeg > 2.0 * options_.max_rotation_from_nominal_deg)
+      return fail(why, "state rotation is " + std::to_string(s.rotvec_est.norm() / kDeg) +
+                           " deg from the nominal mounting (implausible)");
+    const Eigen::Vector3d spread_psi =
+        Eigen::Vector3d(s.spread_deg(2), s.spread_deg(1), s.spread_deg(0)) * kDeg;
+    std::string inner;
+    if (!rotation.restore(s.rotvec_est, s.rotvec_window, spread_psi, s.measurements, &inner))
+      return fail(why, "state rotation filter: " + inner);
+    if (s.height_known) {
+      const double err = std::abs(s.height_est_m - nominal_.height_m) / nominal_.height_m;
+      if (!(std::isfinite(s.height_est_m) && s.height_est_m > 0.0 &&
+            err <= 2.0 * options_.max_height_error_frac))
+        return fail(why, "state height " + std::to_string(s.height_est_m) +
+                             " m is implausible for the nominal " +
+                             std::to_string(nominal_.height_m) + " m");
+      if (!height.restore(Eigen::VectorXd::Constant(1, s.height_est_m),
+                          Eigen::VectorXd::Constant(1, s.height_window_m),
+                          Eigen::VectorXd::Constant(1, s.height_spread_m), s.measurements, &inner))
+        return fail(why, "state height filter: " + inner);
+    }
+    switch (s.status) {
+      case CalibrationStatus::kUncalibrated:
+      case CalibrationStatus::kCalibrating:
+        phase = Phase::kCalibrating;
+        break;
+      case CalibrationStatus::kCalibrated:
+        phase = Phase::kCalibrated;
+        break;
+      case CalibrationStatus::kRecalibrating:
+        phase = Phase::kRecalibrating;
+        break;
+      case CalibrationStatus::kInvalid:
+        phase =
+            s.measurements >= options_.min_measurements ? Phase::kCalibrated : Phase::kCalibrating;
+        break;
+    }
+  }
+  rotation_filter_ = rotation;
+  height_filter_ = height;
+  phase_ = phase;
+  invalid_ = s.status == CalibrationStatus::kInvalid;
+  accepted_at_reinit_ = 0;
+  recent_.clear();
+  drift_since_ns_.reset();
+  calibration_.rejections.clear();
+  calibration_.frame_pairs_fed = 0;
+  updateInvalid();
+  publish(calibration_.t_ns);
+  return true;
+}
+
+}  // namespace vcalib

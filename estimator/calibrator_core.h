@@ -1,0 +1,92 @@
+// CalibratorCore: the calibrator's state machine and filters, fed with per-pair measurements.
+#pragma once
+
+#include <cstdint>
+#include <deque>
+#include <optional>
+#include <string>
+
+#include <Eigen/Core>
+
+#include "estimator/calibration.h"
+#include "estimator/calibrator.h"
+#include "estimator/mounting.h"
+#include "estimator/pair_measurer.h"
+#include "estimator/robust_filter.h"
+
+namespace vcalib {
+
+/// Checks the calibrator's own tunables (everything in CalibratorOptions except `measurer`).
+bool validateCalibratorTunables(const CalibratorOptions& options, std::string* why);
+
+/// Rotation filter options (radians) from the calibrator options.
+RobustFilterOptions rotationFilterOptions(const CalibratorOptions& options);
+/// Height filter options (metres) from the calibrator options and the nominal height.
+RobustFilterOptions heightFilterOptions(const CalibratorOptions& options, double nominal_height_m);
+
+/// The rotation correction psi of R_e relative to the nominal: camera axes in VCS =
+/// Exp(Rz(nominal yaw) psi) * nominal camera axes, i.e. a rotation vector in the nominal heading
+/// frame (x longitudinal, y lateral, z up), so psi_z is a yaw change and psi_y a pitch change.
+Eigen::Vector3d rotationCorrection(const Eigen::Matrix3d& R_nominal_VtoC,
+                                   const Eigen::Matrix3d& R_VtoC, double nominal_yaw_deg);
+/// Inverse of rotationCorrection.
+Eigen::Matrix3d applyRotationCorrection(const Eigen::Matrix3d& R_nominal_VtoC,
+                                        const Eigen::Vector3d& psi, double nominal_yaw_deg);
+
+/// The calibrator without images: PairMeasurement values + timestamps in, Calibration out.
+/// Status: uncalibrated (no measurement yet) -> calibrating (progress) -> calibrated (enough
+/// accepted measurements with a small spread); calibrated -> recalibrating when the median of the
+/// recent measurements disagrees with the estimate by more than the drift threshold for long
+/// enough (the filter is then re-initialised from those recent measurements) -> calibrated again;
+/// invalid overrides all of them while the estimate is beyond the plausibility limits around the
+/// nominal (left with hysteresis).
+class CalibratorCore {
+ public:
+  /// options must be valid (validateCalibratorTunables).
+  CalibratorCore(const Mounting& nominal, const CalibratorOptions& options);
+
+  /// Feeds the measurement of one frame pair whose newest frame has time t_ns.
+  const Calibration& update(int64_t t_ns, const PairMeasurement& measurement);
+  /// Counts a frame pair rejected before measuring (e.g. by a gate), under `reason`.
+  const Calibration& reject(int64_t t_ns, const std::string& reason);
+
+  const Calibration& calibration() const { return calibration_; }
+  /// Current rotation estimate (the nominal until the filter is initialised).
+  const Eigen::Matrix3d& rotation() const { return calibration_.R_VtoC; }
+  /// Current height estimate, or the nominal height while none is known.
+  double heightPrior() const;
+
+  CalibratorState state() const;
+  /// Restores a persisted state; false (and *why) when it is inconsistent or implausible.
+  bool restore(const CalibratorState& state, std::string* why);
+
+ private:
+  enum class Phase { kUncalibrated, kCalibrating, kCalibrated, kRecalibrating };
+  struct Recent {
+    int64_t t_ns;
+    Eigen::Vector3d psi;
+    std::optional<double> height_m;
+  };
+
+  void addRecent(int64_t t_ns, const Eigen::Vector3d& psi, std::optional<double> height_m);
+  void detectDrift(int64_t t_ns);
+  void updatePhase();
+  void updateInvalid();
+  void publish(int64_t t_ns);
+
+  Mounting nominal_;
+  Eigen::Matrix3d R_nominal_;
+  CalibratorOptions options_;
+  RobustFilter rotation_filter_;
+  RobustFilter height_filter_;
+  Phase phase_ = Phase::kUncalibrated;
+  bool invalid_ = false;
+  std::deque<Recent> recent_;
+  std::optional<int64_t> drift_since_ns_;
+  Eigen::Vector3d drift_reference_psi_ = Eigen::Vector3d::Zero();
+  std::optional<double> drift_reference_height_m_;
+  int64_t accepted_at_reinit_ = 0;  ///< accepted count right after the drift re-initialisation
+  Calibration calibration_;
+};
+
+}  // namespace vcalib
