@@ -316,7 +316,8 @@ class Parser {
       skipLine(kw.line);  // bit timing: obsolete, ignored
     } else if (k == "BU_") {
       ok = expectPunct(':', kw);
-      while (ok && peek().line == kw.line && peek().kind == Token::Kind::kWord)
+      // Node names may continue on the following lines (one per line in some files).
+      while (ok && peek().kind == Token::Kind::kWord && !atNextStatement())
         dbc_->nodes.emplace_back(next().text);
     } else if (k == "BO_") {
       ok = message(kw);
@@ -384,7 +385,6 @@ class Parser {
     uint32_t v = static_cast<uint32_t>(raw);
     *extended = (v & kExtendedFlag) != 0;
     *id = v & ~kExtendedFlag;
-    if (*id > kMaxExtendedId) return true;  // pseudo message (VECTOR__INDEPENDENT_SIG_MSG)
     if (!*extended && *id > kMaxStandardId) *extended = true;
     return true;
   }
@@ -410,12 +410,17 @@ class Parser {
     }
     m.dlc = static_cast<uint32_t>(dlc);
     if (peek().line == kw.line && peek().kind == Token::Kind::kWord) m.transmitter = next().text;
-    if (m.id > kMaxExtendedId) {  // the pseudo message holding unassigned signals
-      pseudo_ = true;
+    pseudo_ = m.name == "VECTOR__INDEPENDENT_SIG_MSG";  // holds signals of no message
+    if (pseudo_) {
+      pseudo_ids_.push_back(raw_id);
       return true;
     }
-    pseudo_ = false;
-    if (!(raw_id & kExtendedFlag) && m.extended)
+    if (m.id > kMaxExtendedId) {
+      warning(id_tok, "message " + m.name + " id " + std::to_string(raw_id) +
+                          " has bits above the 29-bit id set: taken as 29-bit id " +
+                          std::to_string(m.id & kMaxExtendedId));
+      m.id &= kMaxExtendedId;
+    } else if (!(raw_id & kExtendedFlag) && m.extended)
       warning(id_tok, "message " + m.name + " id " + std::to_string(m.id) +
                           " > 0x7FF without the extended flag: taken as a 29-bit id");
     for (const auto& other : dbc_->messages) {
@@ -433,6 +438,11 @@ class Parser {
   bool muxWord(const Token& t, DbcSignal* s) {
     std::string_view w = t.text;
     if (w == "M") {
+      s->mux_role = DbcMuxRole::kMultiplexor;
+      return true;
+    }
+    if (w == "m") {  // quirk: a lower-case multiplexor indicator
+      warning(t, "multiplexor indicator 'm' of signal " + s->name + " taken as 'M'");
       s->mux_role = DbcMuxRole::kMultiplexor;
       return true;
     }
@@ -534,11 +544,22 @@ class Parser {
     return true;
   }
 
+  /// The message a raw id (as written in the file) refers to; nullptr for unknown ids and the
+  /// pseudo message.
   DbcMessage* findMessage(uint64_t raw_id) {
+    if (raw_id > 0xFFFFFFFFull || isPseudoId(raw_id)) return nullptr;
     uint32_t id = static_cast<uint32_t>(raw_id) & ~kExtendedFlag;
+    bool extended = (raw_id & kExtendedFlag) || id > kMaxStandardId;
+    id &= kMaxExtendedId;
     for (auto& m : dbc_->messages)
-      if (m.id == id) return &m;
+      if (m.id == id && m.extended == extended) return &m;
     return nullptr;
+  }
+
+  bool isPseudoId(uint64_t raw_id) const {
+    for (uint64_t p : pseudo_ids_)
+      if (p == raw_id) return true;
+    return false;
   }
 
   DbcSignal* findSignal(DbcMessage* m, std::string_view name) {
@@ -553,8 +574,8 @@ class Parser {
     const Token& t = peek();
     uint64_t id = 0;
     if (!unsignedNumber(kw, "message id", &id)) return false;
-    *m = id <= 0xFFFFFFFFull ? findMessage(id) : nullptr;
-    if (!*m && (id & ~uint64_t{kExtendedFlag}) <= kMaxExtendedId)
+    *m = findMessage(id);
+    if (!*m && !isPseudoId(id))
       warning(t, std::string(kw.text) + " refers to unknown message id " + std::to_string(id));
     return true;
   }
@@ -563,13 +584,12 @@ class Parser {
     const Token& id_tok = peek();
     uint64_t id = 0;
     if (!unsignedNumber(kw, "message id", &id)) return false;
-    *m = id <= 0xFFFFFFFFull ? findMessage(id) : nullptr;
+    *m = findMessage(id);
     const Token& st = peek();
     std::string_view name;
     if (!word(kw, "signal name", &name)) return false;
     *s = findSignal(*m, name);
-    bool pseudo = (id & ~uint64_t{kExtendedFlag}) > kMaxExtendedId;
-    if (!*m && !pseudo)
+    if (!*m && !isPseudoId(id))
       warning(id_tok, std::string(kw.text) + " refers to unknown message id " + std::to_string(id));
     else if (*m && !*s)
       warning(st, std::string(kw.text) + " refers to unknown signal " + std::string(name) +
@@ -586,8 +606,20 @@ class Parser {
       return expectSemicolon(kw);
     }
     std::string_view what;
-    if (!word(kw, "object type (BU_, BO_, SG_, EV_) or a comment", &what)) return false;
+    uint64_t id = 0;
+    if (t.kind == Token::Kind::kWord && parseU64(t.text, &id)) {  // quirk: "CM_ id" for BO_
+      warning(t, "CM_ " + std::string(t.text) + " without BO_: taken as a message comment");
+      what = "BO_";
+    } else if (!word(kw, "object type (BU_, BO_, SG_, EV_) or a comment", &what)) {
+      return false;
+    }
     if (what == "BO_") {
+      DbcMessage* m = nullptr;
+      if (!messageRef(kw, &m) || !string(kw, "comment", &text)) return false;
+      if (m) m->comment = text;
+    } else if (what == "SG_" && peek(1).kind == Token::Kind::kString) {
+      // Quirk: "CM_ SG_ id "text";" without the signal name: kept on the message.
+      warning(peek(), "CM_ SG_ without a signal name: taken as a message comment");
       DbcMessage* m = nullptr;
       if (!messageRef(kw, &m) || !string(kw, "comment", &text)) return false;
       if (m) m->comment = text;
@@ -785,6 +817,7 @@ class Parser {
   std::vector<DbcDiagnostic>* diags_;
   DbcMessage* current_ = nullptr;
   bool pseudo_ = false;
+  std::vector<uint64_t> pseudo_ids_;
   size_t errors_ = 0;
 };
 
