@@ -62,7 +62,7 @@ bool sortImageNames(std::vector<std::string>* names, std::string* why) {
 }
 
 ImageFolderSource::ImageFolderSource(std::string dir, ImageFolderOptions options)
-    : dir_(std::move(dir)), options_(std::move(options)), log_prefix_("recorded " + dir_) {}
+    : dir_(std::move(dir)), options_(std::move(options)), log_prefix_("recorded") {}
 
 ImageFolderSource::~ImageFolderSource() {
   close();

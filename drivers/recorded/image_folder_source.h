@@ -63,7 +63,7 @@ class ImageFolderSource : public FrameSource {
 
   std::string dir_;
   ImageFolderOptions options_;
-  std::string log_prefix_;
+  std::string log_prefix_;  ///< "recorded"; messages name the file
   SourceState state_ = SourceState::kClosed;
   FrameSourceStats stats_;
   std::string error_;
