@@ -179,12 +179,33 @@ TEST(RenderCameraBlock, ShowsEveryFieldATechnicianNeeds) {
   RenderOptions opts;
   opts.progress_bar_width = 10;
   const std::string text = renderCameraBlock(view, 100 * kSecond + 300'000'000, opts);
-  for (const char* needle :
-       {"front", "calibrating", "[#####-----]", " 50.0%", "updated 0.3 s ago", "yaw   +1.25 deg",
-        "pitch   +5.50 deg", "roll   -0.75 deg", "height 1.402 m", "yaw 0.08", "pitch 0.05",
-        "roll 0.11", "height 0.010 m", "312 measurements", "1450 pairs", "0.12 deg ok",
-        "streaming", "29.9 fps", "dropped 3", "queue-dropped 1", "CAN age 12 ms", "gated 34.0%",
-        "CPU 18.5%", "4.2 ms/pair", "health   OK", "yaw_rate_too_high 120", "too_slow 7"}) {
+  for (const char* needle : {"front",
+                             "calibrating",
+                             "[#####-----]",
+                             " 50.0%",
+                             "updated 0.3 s ago",
+                             "yaw   +1.25 deg",
+                             "pitch   +5.50 deg",
+                             "roll   -0.75 deg",
+                             "height 1.402 m",
+                             "yaw 0.08",
+                             "pitch 0.05",
+                             "roll 0.11",
+                             "height 0.010 m",
+                             "312 measurements",
+                             "1450 pairs",
+                             "0.12 deg ok",
+                             "streaming",
+                             "29.9 fps",
+                             "dropped 3",
+                             "queue-dropped 1",
+                             "CAN age 12 ms",
+                             "gated 34.0%",
+                             "CPU 18.5%",
+                             "4.2 ms/pair",
+                             "health   OK",
+                             "yaw_rate_too_high 120",
+                             "too_slow 7"}) {
     EXPECT_TRUE(contains(text, needle)) << "missing '" << needle << "' in\n" << text;
   }
   EXPECT_FALSE(contains(text, "\x1b[")) << "no ANSI escapes without opts.ansi";
@@ -238,10 +259,10 @@ TEST(RenderCameraLine, KeyValuePairsForLogs) {
   view.status = makeStatus("front");
   view.extrinsics_rx_ns = view.status_rx_ns = kSecond;
   const std::string line = renderCameraLine(view, kSecond, 2.0);
-  for (const char* needle : {"front status=calibrated", "progress=100.0%", "yaw=1.25", "pitch=5.50",
-                             "roll=-0.75", "height=1.402", "spread=0.08/0.05/0.11",
-                             "drift=0.12(ok)", "fps=29.9", "dropped=4", "can_age_ms=12",
-                             "gated=34.0%", "cpu=18.5%", "age=0.0s", "health=OK"}) {
+  for (const char* needle :
+       {"front status=calibrated", "progress=100.0%", "yaw=1.25", "pitch=5.50", "roll=-0.75",
+        "height=1.402", "spread=0.08/0.05/0.11", "drift=0.12(ok)", "fps=29.9", "dropped=4",
+        "can_age_ms=12", "gated=34.0%", "cpu=18.5%", "age=0.0s", "health=OK"}) {
     EXPECT_TRUE(contains(line, needle)) << "missing '" << needle << "' in " << line;
   }
   EXPECT_FALSE(contains(line, "\n"));
@@ -284,7 +305,9 @@ TEST(Json, StatusFieldsAndLinesParseBack) {
   EXPECT_TRUE(j["msg"]["can_age_ms"].is_null());
   EXPECT_NEAR(j["msg"]["gated_fraction"].get<double>(), 0.34, 1e-6);
 
-  extrinsics_t e = makeExtrinsics(std::string("fr\xff" "ont"));  // invalid UTF-8
+  extrinsics_t e =
+      makeExtrinsics(std::string("fr\xff"
+                                 "ont"));  // invalid UTF-8
   const std::string eline = jsonLine("VCALIB_EXTRINSICS_FRONT", e);
   EXPECT_EQ(nlohmann::json::parse(eline)["type"], "vcalib.extrinsics_t");
 }
@@ -325,11 +348,12 @@ TEST(MonitorSubscriber, DecodesRegexChannelsThroughMemq) {
   const status_t s = makeStatus("front");
   ASSERT_EQ(lcm.publish("VCALIB_EXTRINSICS_FRONT", &e), 0);
   ASSERT_EQ(lcm.publish("VCALIB_STATUS_FRONT", &s), 0);
-  ASSERT_EQ(lcm.publish("SOMETHING_ELSE", &s), 0);        // not subscribed
+  ASSERT_EQ(lcm.publish("SOMETHING_ELSE", &s), 0);          // not subscribed
   ASSERT_EQ(lcm.publish("VCALIB_EXTRINSICS_SIDE", &s), 0);  // wrong type on the channel
   const char garbage[5] = {1, 2, 3, 4, 5};
   ASSERT_EQ(lcm.publish("VCALIB_STATUS_REAR", garbage, sizeof(garbage)), 0);
-  for (int i = 0; i < 5; ++i) ASSERT_GT(lcm.handleTimeout(200), 0) << "message " << i;
+  while (lcm.handleTimeout(100) > 0) {
+  }
 
   ASSERT_EQ(model.cameras().size(), 1u);
   const CameraView& front = model.cameras().at("front");

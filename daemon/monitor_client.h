@@ -1,0 +1,71 @@
+// vcalib monitor's LCM side: regex subscriptions that decode messages into a MonitorModel.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+
+#include "daemon/monitor_view.h"
+
+namespace lcm {
+class LCM;
+class ReceiveBuffer;
+class Subscription;
+}  // namespace lcm
+
+namespace vcalib::monitor {
+
+/// Channel patterns the monitor subscribes to (LCM regexes, implicitly anchored).
+inline constexpr const char* kExtrinsicsChannelRegex = "VCALIB_EXTRINSICS_.*";
+inline constexpr const char* kStatusChannelRegex = "VCALIB_STATUS_.*";
+
+/// CLOCK_MONOTONIC, ns (the monitor's receive clock).
+int64_t monotonicNowNs();
+
+/// Subscribes an LCM instance to the vcalib channels; decoded messages go to the model (and,
+/// as JSON lines, to an optional sink). Not copyable; unsubscribes on destruction.
+class MonitorSubscriber {
+ public:
+  /// Called with each accepted message as one JSON line (see jsonLine()).
+  using JsonSink = std::function<void(const std::string& line)>;
+
+  /// lcm and model must outlive the subscriber; now_ns defaults to monotonicNowNs.
+  MonitorSubscriber(lcm::LCM* lcm, MonitorModel* model,
+                    std::function<int64_t()> now_ns = monotonicNowNs);
+  ~MonitorSubscriber();
+  MonitorSubscriber(const MonitorSubscriber&) = delete;
+  MonitorSubscriber& operator=(const MonitorSubscriber&) = delete;
+
+  /// Subscribes to kExtrinsicsChannelRegex and kStatusChannelRegex; false (and *why) if LCM
+  /// refuses.
+  bool subscribe(std::string* why);
+  void setJsonSink(JsonSink sink) { json_sink_ = std::move(sink); }
+
+ private:
+  void onExtrinsics(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
+  void onStatus(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
+
+  lcm::LCM* lcm_;
+  MonitorModel* model_;
+  std::function<int64_t()> now_ns_;
+  JsonSink json_sink_;
+  lcm::Subscription* extrinsics_sub_ = nullptr;
+  lcm::Subscription* status_sub_ = nullptr;
+};
+
+/// Progress of `vcalib monitor --once`.
+enum class OnceState {
+  kWaiting,   ///< keep listening
+  kDone,      ///< every camera heard has sent extrinsics (after the settle time)
+  kTimedOut,  ///< timeout reached first
+};
+
+/// --once is done when at least one camera was heard, each camera heard has sent extrinsics and
+/// settle_s has passed (so that cameras publishing slowly are seen too); it times out at
+/// timeout_s. settle_s is capped at timeout_s.
+OnceState onceState(const MonitorModel& model, double elapsed_s, double timeout_s, double settle_s);
+
+/// The message for "nothing arrived": names the URL and the multicast route to check.
+std::string nothingArrivedMessage(const std::string& url, double timeout_s);
+
+}  // namespace vcalib::monitor
