@@ -1,6 +1,9 @@
-// Shi-Tomasi corners and pyramidal KLT tracking with predicted initial flow.
+// FAST corners on a grid and pyramidal KLT tracking with predicted initial flow.
 #include "estimator/feature_tracking.h"
 
+#include <algorithm>
+
+#include <opencv2/features2d.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/video/tracking.hpp>
 
@@ -12,8 +15,9 @@ bool TrackerOptions::isValid(std::string* why) const {
     return false;
   };
   if (max_corners < 2) return fail("tracker.max_corners must be >= 2");
-  if (!(quality_level > 0 && quality_level < 1)) return fail("tracker.quality_level in (0, 1)");
-  if (!(min_distance_px >= 1)) return fail("tracker.min_distance_px must be >= 1");
+  if (grid_cols < 1 || grid_rows < 1) return fail("tracker.grid_cols, grid_rows must be >= 1");
+  if (fast_threshold < 1 || fast_threshold > 255) return fail("tracker.fast_threshold in [1, 255]");
+  if (border_px < 0) return fail("tracker.border_px must be >= 0");
   if (win_size_px < 5 || win_size_px % 2 == 0) return fail("tracker.win_size_px: odd, >= 5");
   if (pyramid_levels < 0 || pyramid_levels > 6) return fail("tracker.pyramid_levels in [0, 6]");
   if (max_iterations < 1) return fail("tracker.max_iterations must be >= 1");
@@ -21,6 +25,35 @@ bool TrackerOptions::isValid(std::string* why) const {
   if (!(max_error > 0)) return fail("tracker.max_error must be > 0");
   if (!(min_eig_threshold > 0)) return fail("tracker.min_eig_threshold must be > 0");
   return true;
+}
+
+std::vector<cv::Point2f> detectCorners(const cv::Mat& gray, const TrackerOptions& o) {
+  std::vector<cv::KeyPoint> kp;
+  cv::FAST(gray, kp, o.fast_threshold, true);
+  const int cells = o.grid_cols * o.grid_rows;
+  std::vector<int> best(cells, -1);
+  for (int i = 0; i < static_cast<int>(kp.size()); ++i) {
+    const cv::Point2f& p = kp[i].pt;
+    if (p.x < o.border_px || p.y < o.border_px || p.x > gray.cols - 1 - o.border_px ||
+        p.y > gray.rows - 1 - o.border_px)
+      continue;
+    const int cx = std::min(static_cast<int>(p.x * o.grid_cols / gray.cols), o.grid_cols - 1);
+    const int cy = std::min(static_cast<int>(p.y * o.grid_rows / gray.rows), o.grid_rows - 1);
+    int& b = best[cy * o.grid_cols + cx];
+    if (b < 0 || kp[i].response > kp[b].response) b = i;
+  }
+  std::vector<std::pair<float, cv::Point2f>> chosen;
+  for (int b : best)
+    if (b >= 0) chosen.emplace_back(kp[b].response, kp[b].pt);
+  if (static_cast<int>(chosen.size()) > o.max_corners) {
+    std::nth_element(chosen.begin(), chosen.begin() + o.max_corners, chosen.end(),
+                     [](const auto& a, const auto& b) { return a.first > b.first; });
+    chosen.resize(o.max_corners);
+  }
+  std::vector<cv::Point2f> out;
+  out.reserve(chosen.size());
+  for (const auto& c : chosen) out.push_back(c.second);
+  return out;
 }
 
 FeatureTracker::FeatureTracker(const TrackerOptions& options) : options_(options) {}
@@ -38,9 +71,7 @@ const std::vector<cv::Mat>& FeatureTracker::pyramid(const Frame& f, std::vector<
 
 Tracks FeatureTracker::track(const Frame& prev, const Frame& cur, const FlowPrediction& predict) {
   Tracks out;
-  std::vector<cv::Point2f> p0;
-  cv::goodFeaturesToTrack(prev.gray, p0, options_.max_corners, options_.quality_level,
-                          options_.min_distance_px);
+  const std::vector<cv::Point2f> p0 = detectCorners(prev.gray, options_);
   const std::vector<cv::Mat>& pyr_prev = pyramid(prev, &pyr_tmp_);
   cv::buildOpticalFlowPyramid(cur.gray, pyr_cur_,
                               cv::Size(options_.win_size_px, options_.win_size_px),

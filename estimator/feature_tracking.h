@@ -1,5 +1,5 @@
-// Sparse feature tracking between two frames for the epipolar stage: Shi-Tomasi corners +
-// pyramidal KLT with an optional predicted flow (the pyramid of the last frame is cached).
+// Sparse feature tracking between two frames for the epipolar stage: FAST corners spread over a
+// grid + pyramidal KLT with an optional predicted flow (the pyramid of the last frame is cached).
 #pragma once
 
 #include <cstdint>
@@ -15,10 +15,12 @@ namespace vcalib {
 
 /// Tunables of the tracking stage (see docs/estimator.md, "Per-pair stages").
 struct TrackerOptions {
-  int max_corners = 250;            ///< Shi-Tomasi corners per frame
-  double quality_level = 0.01;      ///< relative to the strongest corner
-  double min_distance_px = 14;      ///< between corners, px
-  int win_size_px = 15;             ///< KLT window (odd), px
+  int max_corners = 200;            ///< corners per frame (at most one per grid cell)
+  int grid_cols = 16;               ///< corners are spread over grid_cols x grid_rows cells;
+  int grid_rows = 12;               ///< the strongest FAST response of each cell is kept
+  int fast_threshold = 12;          ///< FAST intensity threshold, grey levels
+  int border_px = 8;                ///< corners this close to the image border are ignored
+  int win_size_px = 13;             ///< KLT window (odd), px
   int pyramid_levels = 3;           ///< KLT pyramid levels above the base
   int max_iterations = 20;          ///< KLT iterations per level
   double epsilon_px = 0.03;         ///< KLT convergence, px
@@ -35,6 +37,9 @@ struct Tracks {
 
 /// Predicts where a previous-frame pixel is in the current frame (false: no prediction).
 using FlowPrediction = std::function<bool(const cv::Point2f& prev_px, cv::Point2f* cur_px)>;
+
+/// FAST corners of `gray`, the strongest of each grid cell (at most options.max_corners).
+std::vector<cv::Point2f> detectCorners(const cv::Mat& gray, const TrackerOptions& options);
 
 /// Tracks corners of `prev` into `cur`; keeps the pyramid of `cur` for the next pair.
 class FeatureTracker {

@@ -17,8 +17,8 @@ struct DisparityOptions {
   int block_half_height_px = 2;  ///< rows above/below added to the block, px
   int row_step_px = 2;           ///< feature rows are searched every row_step_px
   int nms_radius_px = 4;         ///< non-maximum suppression along the row, px
-  double min_gradient = 12.0;    ///< |I(x+1) - I(x-1)| of a feature, grey levels
-  double min_texture = 400.0;    ///< mean squared gradient over the block, grey^2
+  double min_gradient = 8.0;     ///< |I(x+1) - I(x-1)| of a feature, grey levels
+  double min_texture = 60.0;     ///< mean squared gradient over the block, grey^2
   int max_features = 400;        ///< spread over a grid of cells
   int grid_cols = 8, grid_rows = 6;
   double search_margin_frac = 0.3;  ///< predicted range: d_pred (1 +- frac) +- margin_px
