@@ -74,10 +74,12 @@ class PairCalibrator {
   virtual bool restore(const CalibratorState& state, std::string* why) = 0;
 };
 
-/// The vcalib method (paper 003, generalised to every mounting).
+/// The vcalib method (paper 003, generalised to every mounting); nullptr when the camera, the
+/// nominal height or the options are invalid (check CalibratorOptions::isValid first).
 std::unique_ptr<PairCalibrator> makeCalibrator(const CameraModel& camera, const Mounting& nominal,
                                                const CalibratorOptions& options);
-/// Stock-OpenCV comparison estimator (benchmark baseline, not a product path).
+/// Stock-OpenCV comparison estimator (benchmark baseline, not a product path); nullptr on invalid
+/// input, as makeCalibrator.
 std::unique_ptr<PairCalibrator> makeOpenCvBaseline(const CameraModel& camera,
                                                    const Mounting& nominal,
                                                    const CalibratorOptions& options);

@@ -1,5 +1,6 @@
 // Tests of the calibrator state machine (CalibratorCore) on synthetic measurement streams.
 #include "estimator/calibrator_core.h"
+#include "estimator/opencv_baseline.h"
 
 #include <cmath>
 #include <random>
@@ -304,6 +305,59 @@ TEST(CalibratorCore, RestoreResumesAndRefusesBadStates) {
   CalibratorCore d(nominal, CalibratorOptions{});
   ASSERT_TRUE(d.restore(CalibratorState{}, &why)) << why;
   EXPECT_EQ(d.calibration().status, CalibrationStatus::kUncalibrated);
+}
+
+CameraModel vgaCamera() {
+  CameraModel c;
+  c.width = 640;
+  c.height = 480;
+  c.fx = c.fy = 500;
+  c.cx = 320;
+  c.cy = 240;
+  return c;
+}
+
+// GIVEN invalid options, camera or nominal WHEN the estimators are made THEN they are refused
+// (nullptr) instead of running on nonsense; valid input gives an uncalibrated estimator.
+TEST(MakeCalibrator, RefusesInvalidInputAndStartsUncalibrated) {
+  CalibratorOptions o;
+  std::string why;
+  ASSERT_TRUE(o.isValid(&why)) << why;
+  auto cal = makeCalibrator(vgaCamera(), frontNominal(), o);
+  ASSERT_NE(cal, nullptr);
+  EXPECT_EQ(cal->calibration().status, CalibrationStatus::kUncalibrated);
+  auto base = makeOpenCvBaseline(vgaCamera(), frontNominal(), o);
+  ASSERT_NE(base, nullptr);
+  EXPECT_EQ(base->calibration().status, CalibrationStatus::kUncalibrated);
+  EXPECT_FALSE(base->restore(base->state(), &why));
+
+  o.filter_min_gain = 2.0;
+  EXPECT_FALSE(o.isValid(&why));
+  EXPECT_NE(why.find("min_gain"), std::string::npos);
+  EXPECT_EQ(makeCalibrator(vgaCamera(), frontNominal(), o), nullptr);
+  EXPECT_EQ(makeOpenCvBaseline(vgaCamera(), frontNominal(), o), nullptr);
+  CameraModel bad = vgaCamera();
+  bad.fx = 0;
+  EXPECT_EQ(makeCalibrator(bad, frontNominal(), CalibratorOptions{}), nullptr);
+  Mounting sunk = frontNominal();
+  sunk.height_m = 0.0;
+  EXPECT_EQ(makeCalibrator(vgaCamera(), sunk, CalibratorOptions{}), nullptr);
+}
+
+// GIVEN empty or mismatched frames WHEN fed THEN both estimators reject the pair with a reason.
+TEST(MakeCalibrator, BadFramesAreRejectedWithAReason) {
+  for (auto& cal : {makeCalibrator(vgaCamera(), frontNominal(), CalibratorOptions{}),
+                    makeOpenCvBaseline(vgaCamera(), frontNominal(), CalibratorOptions{})}) {
+    ASSERT_NE(cal, nullptr);
+    Frame a, b;
+    a.gray = cv::Mat(480, 640, CV_8UC1, cv::Scalar(0));
+    b.t_ns = kFrameNs;
+    const Calibration& c = cal->feed(a, b, PairMotion{});
+    EXPECT_EQ(c.status, CalibrationStatus::kUncalibrated);
+    EXPECT_EQ(c.frame_pairs_fed, 1);
+    EXPECT_EQ(c.rejections.size(), 1u);
+    EXPECT_TRUE(c.R_VtoC.allFinite());
+  }
 }
 
 }  // namespace
