@@ -16,7 +16,7 @@ namespace vcalib {
 /// Tunables of the rectification stage (see docs/estimator.md, "Per-pair stages").
 struct RectifyOptions {
   double roi_min_range_m = 1.0;    ///< road ROI: horizontal distance from the camera foot, m
-  double roi_max_range_m = 12.0;   ///< (flat-road assumption holds near the car)
+  double roi_max_range_m = 8.0;    ///< (flat-road assumption holds near the car)
   double roi_max_lateral_m = 4.0;  ///< |VCS y| of the ROI, m
   int max_width_px = 384;          ///< rectified image size limits, px
   int max_height_px = 256;
