@@ -21,18 +21,6 @@ bool DriftOptions::isValid(std::string* why) const {
   return true;
 }
 
-const char* toString(DriftLevel level) {
-  switch (level) {
-    case DriftLevel::kOk:
-      return "ok";
-    case DriftLevel::kWarning:
-      return "warning";
-    case DriftLevel::kAlarm:
-      return "alarm";
-  }
-  return "unknown";
-}
-
 DriftLevel nextDriftLevel(DriftLevel current, double drift_deg, const DriftOptions& o) {
   if (!std::isfinite(drift_deg)) return DriftLevel::kAlarm;
   if (drift_deg >= o.alarm_deg) return DriftLevel::kAlarm;

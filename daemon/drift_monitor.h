@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 
+#include "drivers/output/lcm_messages.h"  // DriftLevel
 #include "estimator/calibration.h"
 
 namespace vcalib {
@@ -18,10 +19,6 @@ struct DriftOptions {
 
   bool isValid(std::string* why) const;
 };
-
-enum class DriftLevel { kOk = 0, kWarning = 1, kAlarm = 2 };  ///< values of extrinsics_t.DRIFT_*
-/// "ok", "warning", "alarm".
-const char* toString(DriftLevel level);
 
 /// Compares every calibrated estimate with the reference calibration.
 class DriftMonitor {

@@ -1,0 +1,215 @@
+// Tests of the configuration loader: defaults, every section, and errors naming the key.
+#include "daemon/config.h"
+
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+namespace vcalib {
+namespace {
+
+const char kMinimal[] = R"(
+camera: {name: front, source: "sim:front"}
+mounting: {yaw_deg: 0.5, pitch_deg: 4.0, roll_deg: 0.0, height_m: 1.4}
+)";
+
+std::string errorOf(const std::string& yaml) {
+  DaemonConfig c;
+  std::string why;
+  EXPECT_FALSE(parseConfig(yaml, "t.yaml", "/base", &c, &why)) << yaml;
+  return why;
+}
+
+DaemonConfig parse(const std::string& yaml) {
+  DaemonConfig c;
+  std::string why;
+  EXPECT_TRUE(parseConfig(yaml, "t.yaml", "/base", &c, &why)) << why;
+  return c;
+}
+
+TEST(Config, MinimalSimConfigGetsDefaults) {
+  const DaemonConfig c = parse(kMinimal);
+  EXPECT_EQ(c.camera.name, "front");
+  EXPECT_EQ(c.camera.source, CameraConfig::Source::kSim);
+  EXPECT_EQ(c.camera.sim_scenario, "front");
+  EXPECT_DOUBLE_EQ(c.nominal.angles.pitch_deg, 4.0);
+  EXPECT_DOUBLE_EQ(c.nominal.height_m, 1.4);
+  EXPECT_EQ(c.vehicle.source, VehicleConfig::Source::kSim);
+  EXPECT_EQ(c.vehicle.signals.speed_signals.size(), 4u);  // the simulated car's mapping
+  EXPECT_EQ(c.output.extrinsics_channel, "VCALIB_EXTRINSICS_FRONT");
+  EXPECT_EQ(c.output.status_channel, "VCALIB_STATUS_FRONT");
+  EXPECT_DOUBLE_EQ(c.output.publish_rate_hz, 4.0);
+  EXPECT_TRUE(c.state.directory.empty());
+  EXPECT_FALSE(c.drift_reference.has_value());
+  EXPECT_EQ(c.method, "vcalib");
+  EXPECT_TRUE(c.gating.require_vehicle);
+}
+
+TEST(Config, FullV4l2CanConfig) {
+  const DaemonConfig c = parse(R"(
+camera:
+  name: front-left
+  source: v4l2:/dev/video2
+  width: 1280
+  height: 720
+  fps: 30
+  format: YUYV
+intrinsics: cam/front.yaml
+mounting: {R_e: [0, -1, 0, 0, 0, -1, 1, 0, 0], height_m: 1.3}
+vehicle:
+  source: can:can1
+  dbc: /etc/vcalib/car.dbc
+  speed_signals: SPEED.SPEED
+  speed_unit: km/h
+  yaw_rate_signal: KINEMATICS.YAW_RATE
+  yaw_rate_unit: deg/s
+  yaw_rate_sign: -1
+gating: {min_speed_m_s: 8, max_yaw_rate_deg_s: 1.0, max_accel_m_s2: 0.3, max_vehicle_gap_ms: 150}
+estimator: {method: opencv-baseline, min_measurements: 100}
+drift: {warning_deg: 0.8, alarm_deg: 1.5, hysteresis_deg: 0.1, reference: {yaw_deg: 0, pitch_deg: 1, roll_deg: 0}}
+output: {lcm_url: "memq://", publish_rate_hz: 10, status_channel: MY_STATUS}
+state: {directory: /var/lib/vcalib, save_interval_s: 60}
+gpio:
+  calibrated: {chip: gpiochip0, line: 17}
+  drift_alarm: {chip: gpiochip0, line: CAM_ALARM, active_low: true}
+log_level: debug
+)");
+  EXPECT_EQ(c.camera.source, CameraConfig::Source::kV4l2);
+  EXPECT_EQ(c.camera.device, "/dev/video2");
+  EXPECT_EQ(c.camera.width, 1280);
+  EXPECT_EQ(c.camera.format, "YUYV");
+  EXPECT_EQ(c.intrinsics_path, "/base/cam/front.yaml");
+  EXPECT_NEAR(c.nominal.angles.pitch_deg, 0.0, 1e-9);
+  EXPECT_EQ(c.vehicle.source, VehicleConfig::Source::kCan);
+  EXPECT_EQ(c.vehicle.interface, "can1");
+  ASSERT_EQ(c.vehicle.signals.speed_signals.size(), 1u);
+  EXPECT_EQ(c.vehicle.signals.yaw_rate_sign, -1);
+  EXPECT_NEAR(c.gating.max_yaw_rate_rad_s, M_PI / 180.0, 1e-12);
+  EXPECT_EQ(c.gating.max_vehicle_gap_ns, 150'000'000);
+  EXPECT_EQ(c.method, "opencv-baseline");
+  EXPECT_EQ(c.estimator.min_measurements, 100);
+  ASSERT_TRUE(c.drift_reference.has_value());
+  EXPECT_NEAR(rotationAngleDeg(*c.drift_reference, rotationFromMounting({0, 1, 0})), 0.0, 1e-9);
+  EXPECT_EQ(c.output.status_channel, "MY_STATUS");
+  EXPECT_EQ(c.output.extrinsics_channel, "VCALIB_EXTRINSICS_FRONT_LEFT");
+  EXPECT_EQ(c.gpio.calibrated.line_offset, 17);
+  EXPECT_EQ(c.gpio.drift_alarm.line_name, "CAM_ALARM");
+  EXPECT_TRUE(c.gpio.drift_alarm.active_low);
+  EXPECT_EQ(c.log_level, LogLevel::kDebug);
+}
+
+TEST(Config, UnknownSchemeNamesKeyAndPlace) {
+  const std::string why = errorOf(R"(camera: {name: front, source: "usb:0"}
+mounting: {height_m: 1.4})");
+  EXPECT_NE(why.find("t.yaml:1:"), std::string::npos) << why;
+  EXPECT_NE(why.find("camera.source: unknown scheme \"usb:\""), std::string::npos) << why;
+}
+
+TEST(Config, UnknownKeysAreErrors) {
+  EXPECT_NE(errorOf(std::string(kMinimal) + "colour: blue\n").find("colour: unknown key"),
+            std::string::npos);
+  EXPECT_NE(errorOf(R"(camera: {name: front, source: "sim:", fsp: 30}
+mounting: {height_m: 1.4})")
+                .find("camera.fsp: unknown key"),
+            std::string::npos);
+  EXPECT_NE(errorOf(std::string(kMinimal) + "gating: {min_speed: 3}\n")
+                .find("gating.min_speed: unknown key"),
+            std::string::npos);
+}
+
+struct BadCase {
+  const char* yaml_suffix;  // appended to kMinimal (later keys override: use other sections)
+  const char* expected;     // substring of the error
+};
+
+TEST(Config, EveryValueIsChecked) {
+  const BadCase cases[] = {
+      {"gating: {min_speed_m_s: -1}", "gating.min_speed_m_s: must be >= 0"},
+      {"gating: {max_yaw_rate_deg_s: abc}", "gating.max_yaw_rate_deg_s: not a finite number"},
+      {"gating: {max_accel_m_s2: 0}", "gating.max_accel_m_s2: must be > 0"},
+      {"gating: {max_vehicle_gap_ms: .nan}", "gating.max_vehicle_gap_ms: not a finite number"},
+      {"estimator: {method: magic}", "estimator.method: unknown method"},
+      {"estimator: {min_measurements: 0}", "estimator.min_measurements: must be >= 1"},
+      {"estimator: {min_measurements: 2.5}", "estimator.min_measurements: not an integer"},
+      {"drift: {warning_deg: 2, alarm_deg: 1}", "drift.alarm_deg"},
+      {"drift: {reference: {pitch_deg: 100}}", "drift.reference.pitch_deg: must be in"},
+      {"output: {lcm_url: \"tcp://x\"}", "output.lcm_url: unknown LCM provider"},
+      {"output: {publish_rate_hz: 0}", "output.publish_rate_hz: must be in"},
+      {"state: {save_interval_s: 0.1}", "state.save_interval_s: must be >= 1"},
+      {"gpio: {calibrated: {line: 3}}", "gpio.calibrated.chip: required"},
+      {"gpio: {calibrated: {chip: gpiochip0}}", "gpio.calibrated.line: required"},
+      {"log_level: loud", "log_level: unknown level"},
+      {"vehicle: {source: \"lin:0\"}", "vehicle.source: unknown scheme \"lin:\""},
+      {"vehicle: {source: \"can:can0\"}", "vehicle.dbc: required"},
+      {"vehicle: {speed_unit: furlong/fortnight}", "vehicle.speed_unit: unknown unit"},
+      {"vehicle: {yaw_rate_sign: 2}", "vehicle.yaw_rate_sign: must be 1 or -1"},
+      {"vehicle: {speed_signals: [SPEED]}", "is not MESSAGE.SIGNAL"},
+      {"intrinsics: [1, 2]", "intrinsics: not a string"},
+  };
+  for (const BadCase& bc : cases) {
+    const std::string why = errorOf(std::string(kMinimal) + bc.yaml_suffix + "\n");
+    EXPECT_NE(why.find(bc.expected), std::string::npos) << bc.yaml_suffix << " -> " << why;
+  }
+}
+
+TEST(Config, CameraAndMountingErrors) {
+  const BadCase cases[] = {
+      {"camera: {source: \"sim:\"}\nmounting: {height_m: 1}", "camera.name: required"},
+      {"camera: {name: \"a b\", source: \"sim:\"}\nmounting: {height_m: 1}",
+       "camera.name: only letters"},
+      {"camera: {name: f}\nmounting: {height_m: 1}", "camera.source: required"},
+      {"camera: {name: f, source: \"sim:moon\"}\nmounting: {height_m: 1}",
+       "unknown simulator scenario"},
+      {"camera: {name: f, source: \"v4l2:\"}\nmounting: {height_m: 1}", "camera.source: v4l2:"},
+      {"camera: {name: f, source: \"v4l2:/dev/video0\"}\nmounting: {height_m: 1}",
+       "intrinsics: required"},
+      {"camera: {name: f, source: \"sim:\", width: 5}\nmounting: {height_m: 1}",
+       "camera.width: must be in"},
+      {"camera: {name: f, source: \"sim:\", format: RGB3}\nmounting: {height_m: 1}",
+       "camera.format: unknown pixel format"},
+      {"camera: {name: f, source: \"sim:\", sim: {duration_s: -1}}\nmounting: {height_m: 1}",
+       "camera.sim.duration_s: must be in"},
+      {"camera: {name: f, source: \"sim:\"}", "mounting: required"},
+      {"camera: {name: f, source: \"sim:\"}\nmounting: {height_m: 0}",
+       "mounting.height_m: must be in"},
+      {"camera: {name: f, source: \"sim:\"}\nmounting: {R_e: [1, 0, 0, 0, 1, 0, 0, 0, 2]}",
+       "mounting.R_e: not a rotation matrix"},
+      {"camera: {name: f, source: \"sim:\"}\nmounting: {R_e: [1, 0, 0], height_m: 1}",
+       "mounting.R_e: must be a list of 9 numbers"},
+      {"camera: {name: f, source: \"sim:\"}\nmounting: {R_e: [1,0,0,0,1,0,0,0,1], yaw_deg: 1}",
+       "give either R_e or"},
+      {"camera: [1, 2]\nmounting: {height_m: 1}", "camera: must be a mapping"},
+      {"- just\n- a list", "(top level): must be a mapping"},
+      {"camera: {name: f, source: \"sim:\"\nmounting: {height_m: 1}", "t.yaml:"},
+  };
+  for (const BadCase& bc : cases) {
+    const std::string why = errorOf(bc.yaml_suffix);
+    EXPECT_NE(why.find(bc.expected), std::string::npos) << bc.yaml_suffix << " -> " << why;
+  }
+}
+
+TEST(Config, NoVehicleDisablesTheVehicleGates) {
+  const DaemonConfig c = parse(std::string(kMinimal) + "vehicle: {source: none}\n");
+  EXPECT_EQ(c.vehicle.source, VehicleConfig::Source::kNone);
+  EXPECT_FALSE(c.gating.require_vehicle);
+}
+
+TEST(Config, MissingFileIsReported) {
+  DaemonConfig c;
+  std::string why;
+  EXPECT_FALSE(loadConfigFile("/nonexistent/x.yaml", &c, &why));
+  EXPECT_NE(why.find("/nonexistent/x.yaml"), std::string::npos);
+}
+
+TEST(Config, ExampleConfigsInTheRepositoryAreValid) {
+  for (const char* name : {"sim-demo.yaml", "front-camera.yaml", "side-camera.yaml"}) {
+    DaemonConfig c;
+    std::string why;
+    EXPECT_TRUE(
+        loadConfigFile(std::string(VCALIB_SOURCE_DIR) + "/systemd/examples/" + name, &c, &why))
+        << why;
+  }
+}
+
+}  // namespace
+}  // namespace vcalib
