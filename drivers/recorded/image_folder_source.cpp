@@ -41,7 +41,8 @@ bool sortImageNames(std::vector<std::string>* names, std::string* why) {
   auto stemOf = [](const std::string& n) { return fs::path(n).stem().string(); };
   const bool numeric = std::all_of(names->begin(), names->end(), [&](const std::string& n) {
     const std::string s = stemOf(n);
-    return !s.empty() && s.size() <= 18 && std::all_of(s.begin(), s.end(), ::isdigit);
+    return !s.empty() && s.size() <= 18 &&
+           std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; });
   });
   if (!numeric) {
     std::sort(names->begin(), names->end());
