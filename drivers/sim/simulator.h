@@ -84,6 +84,8 @@ class DriveSimulator {
   DriveSimulator& operator=(const DriveSimulator&) = delete;
 
   const Scenario& scenario() const;
+  /// False when the scenario was invalid (logged); then there are no frames and no samples.
+  bool valid() const;
   int64_t frameCount() const;
   double durationS() const;
   /// Truth at frame `index` (0-based).

@@ -1,0 +1,51 @@
+// Vehicle trajectory of a simulated drive: speed, yaw rate, pose and body motion over time.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "drivers/sim/simulator.h"
+
+namespace vcalib::sim {
+
+/// The vehicle state at one instant (world: road plane z = 0, start at the origin heading +x).
+struct VehicleState {
+  double speed_m_s = 0.0;
+  double yaw_rate_rad_s = 0.0;
+  double accel_m_s2 = 0.0;
+  double distance_m = 0.0;  ///< path length travelled since t = 0
+  double x_m = 0.0;         ///< world position of the VCS origin
+  double y_m = 0.0;
+  double heading_rad = 0.0;     ///< yaw of the vehicle in the world, counter-clockwise from +x
+  double body_pitch_rad = 0.0;  ///< body vs road, ISO 8855 sign (positive: nose down)
+  double body_roll_rad = 0.0;   ///< body vs road, rotation about the VCS x axis
+};
+
+/// Integrates the scenario's motion segments on a fine time grid; states in between are
+/// interpolated. Seeded wander and suspension oscillations are smooth functions of time.
+class MotionProfile {
+ public:
+  /// Builds the profile; the scenario must be valid.
+  explicit MotionProfile(const Scenario& scenario);
+
+  double durationS() const { return duration_s_; }
+  /// State at time t_s (clamped to [0, durationS()]).
+  VehicleState at(double t_s) const;
+
+ private:
+  struct Wave {
+    double amplitude, freq_hz, phase_rad;
+  };
+  /// Speed, acceleration and segment yaw rate at t_s (no wander).
+  void segmentAt(double t_s, double* speed_m_s, double* accel_m_s2, double* yaw_rate_rad_s) const;
+  static double waves(const std::vector<Wave>& w, double t_s);
+
+  Scenario scenario_;
+  double duration_s_ = 0.0;
+  double dt_s_ = 1e-3;
+  std::vector<Wave> wander_, pitch_, roll_;
+  // Grid samples (index i at t = i * dt_s_).
+  std::vector<double> distance_, x_, y_, heading_, brake_pitch_;
+};
+
+}  // namespace vcalib::sim

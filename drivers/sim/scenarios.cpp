@@ -1,0 +1,100 @@
+// Scenario validation and the preset front, side and rear camera scenarios.
+#include <cmath>
+#include <string>
+
+#include "drivers/sim/simulator.h"
+
+namespace vcalib::sim {
+
+bool Scenario::isValid(std::string* why) const {
+  auto fail = [&](const std::string& msg) {
+    if (why) *why = msg;
+    return false;
+  };
+  auto finite = [](double v) { return std::isfinite(v); };
+  std::string cam_why;
+  if (!camera.isValid(&cam_why)) return fail("camera: " + cam_why);
+  if (!(mounting.height_m > 0.05) || !finite(mounting.height_m))
+    return fail("mounting.height_m must be > 0.05 m");
+  for (double a : {mounting.angles.yaw_deg, mounting.angles.pitch_deg, mounting.angles.roll_deg,
+                   mount_step_delta.yaw_deg, mount_step_delta.pitch_deg, mount_step_delta.roll_deg})
+    if (!finite(a)) return fail("mounting angles must be finite");
+  if (!(fps > 0) || !finite(fps)) return fail("fps must be positive");
+  if (motion.empty()) return fail("motion must hold at least one segment");
+  for (size_t i = 0; i < motion.size(); ++i) {
+    const MotionSegment& s = motion[i];
+    const std::string where = "motion[" + std::to_string(i) + "]";
+    if (!(s.duration_s > 0) || !finite(s.duration_s))
+      return fail(where + ".duration_s must be positive");
+    if (!(s.speed_start_m_s >= 0) || !(s.speed_end_m_s >= 0) || !finite(s.speed_start_m_s) ||
+        !finite(s.speed_end_m_s))
+      return fail(where + ": speeds must be finite and >= 0");
+    if (!finite(s.yaw_rate_rad_s)) return fail(where + ".yaw_rate_rad_s must be finite");
+  }
+  if (!(pixel_noise_sigma >= 0) || !finite(pixel_noise_sigma))
+    return fail("pixel_noise_sigma must be >= 0");
+  if (supersampling < 1 || supersampling > 8) return fail("supersampling must be in 1..8");
+  for (double v : {body_pitch_amplitude_rad, body_roll_amplitude_rad, braking_pitch_rad_per_m_s2,
+                   yaw_wander_rad_s, mount_step_time_s})
+    if (!finite(v)) return fail("body motion, wander and mount step values must be finite");
+  if (std::abs(body_pitch_amplitude_rad) > 0.2 || std::abs(body_roll_amplitude_rad) > 0.2)
+    return fail("body pitch/roll amplitudes must be <= 0.2 rad");
+  for (size_t i = 0; i < other_vehicles.size(); ++i) {
+    const OtherVehicle& v = other_vehicles[i];
+    if (!(v.length_m > 0) || !(v.width_m > 0) || !(v.height_m > 0) || !finite(v.start_x_m) ||
+        !finite(v.lateral_y_m) || !finite(v.relative_speed_m_s) || !finite(v.length_m) ||
+        !finite(v.width_m) || !finite(v.height_m))
+      return fail("other_vehicles[" + std::to_string(i) + "]: finite position, positive size");
+  }
+  if (!(odometer_scale > 0) || !finite(odometer_scale)) return fail("odometer_scale must be > 0");
+  if (!(speed_noise_m_s >= 0) || !(yaw_rate_noise_rad_s >= 0) || !finite(speed_noise_m_s) ||
+      !finite(yaw_rate_noise_rad_s))
+    return fail("sensor noise values must be >= 0");
+  if (!(can_rate_hz > 0) || !finite(can_rate_hz)) return fail("can_rate_hz must be positive");
+  return true;
+}
+
+namespace {
+Scenario baseScenario(int width, int height, double f_per_width) {
+  Scenario s;
+  s.camera.width = width;
+  s.camera.height = height;
+  s.camera.fx = s.camera.fy = f_per_width * width;
+  s.camera.cx = width / 2.0;
+  s.camera.cy = height / 2.0;
+  s.motion = {MotionSegment{20.0, 15.0, 15.0, 0.0}};
+  s.yaw_wander_rad_s = 0.002;
+  s.body_pitch_amplitude_rad = 0.001;
+  s.body_roll_amplitude_rad = 0.0007;
+  return s;
+}
+}  // namespace
+
+Scenario frontCameraScenario(int width, int height) {
+  Scenario s = baseScenario(width, height, 0.9);
+  s.mounting.angles = {0.0, 5.0, 0.0};
+  s.mounting.height_m = 1.4;
+  return s;
+}
+
+Scenario sideCameraScenario(int width, int height) {
+  Scenario s = baseScenario(width, height, 0.6);
+  s.camera.k1 = -0.15;
+  s.camera.k2 = 0.03;
+  s.mounting.angles = {90.0, 30.0, 0.0};
+  s.mounting.height_m = 1.0;
+  s.motion = {MotionSegment{20.0, 6.0, 6.0, 0.0}};  // the road moves fast across a side view
+  return s;
+}
+
+Scenario rearCameraScenario(int width, int height) {
+  Scenario s = baseScenario(width, height, 0.6);
+  s.camera.k1 = -0.15;
+  s.camera.k2 = 0.03;
+  s.mounting.angles = {180.0, 20.0, 0.0};
+  s.mounting.height_m = 1.1;
+  s.motion = {MotionSegment{20.0, 10.0, 10.0, 0.0}};
+  return s;
+}
+
+}  // namespace vcalib::sim

@@ -1,0 +1,529 @@
+// DriveSimulator: truth, ray-cast rendering of the road scene, road homographies, sensor samples.
+#include "drivers/sim/simulator.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstring>
+#include <string>
+
+#include <Eigen/Geometry>
+#include <Eigen/LU>
+
+#include "drivers/log.h"
+#include "drivers/sim/motion_profile.h"
+#include "drivers/sim/random.h"
+#include "drivers/sim/texture.h"
+
+namespace vcalib::sim {
+namespace {
+
+constexpr char kLog[] = "sim";
+
+// Road surface: asphalt tile (grain, specks, cracks) and a coarse blotch tile.
+constexpr int kRoadTileN = 1024;
+constexpr float kRoadTexelM = 0.02f;
+constexpr int kBlotchTileN = 256;
+constexpr float kBlotchTexelM = 0.25f;
+constexpr float kRoadGrey = 100.0f, kRoadGrainGain = 0.6f, kRoadBlotchGain = 0.45f;
+constexpr float kFarM = 2000.0f;  // beyond: the road is its mean grey, walls are not hit
+
+// Lane markings along world x: lateral centre (m) and dashed or solid.
+struct LaneLine {
+  float y_m;
+  bool dashed;
+};
+constexpr std::array<LaneLine, 4> kLaneLines{
+    {{-5.25f, false}, {-1.75f, true}, {1.75f, true}, {5.25f, false}}};
+constexpr float kLineWidthM = 0.15f, kDashM = 3.0f, kDashPeriodM = 12.0f;
+constexpr float kPaintGrey = 215.0f, kPaintGrainGain = 0.25f;
+
+// Walls: vertical planes parallel to world x, made of panels (buildings) of random height.
+constexpr float kWallLeftYM = 8.0f, kWallRightYM = -9.0f;
+constexpr float kPanelM = 4.0f;
+constexpr int kPanels = 1024;  // panel pattern period: kPanels * kPanelM
+constexpr float kWallTexelM = 0.03f;
+constexpr float kJointM = 0.08f, kJointGrey = 45.0f;
+
+// Shadows: dark ellipses fixed in the vehicle frame (x, y centre, semi-axes, m).
+struct Blob {
+  float x, y, ax, ay;
+};
+constexpr std::array<Blob, 5> kShadows{{{7.0f, -0.8f, 2.2f, 1.3f},
+                                        {3.0f, 3.2f, 1.6f, 1.0f},
+                                        {-5.5f, 0.6f, 2.0f, 1.2f},
+                                        {1.0f, -3.4f, 1.4f, 0.9f},
+                                        {13.0f, 2.5f, 3.0f, 1.5f}}};
+constexpr float kShadowDepth = 0.45f, kShadowSoftness = 0.15f;
+
+// 4096 quantiles of the standard normal distribution, for fast seeded pixel noise.
+const std::array<float, 4096>& gaussianTable() {
+  static const std::array<float, 4096> table = [] {
+    std::array<float, 4096> t{};
+    for (size_t i = 0; i < t.size(); ++i) {
+      const double p = (static_cast<double>(i) + 0.5) / static_cast<double>(t.size());
+      double x = 0.0;  // Newton on Phi(x) = p
+      for (int it = 0; it < 60; ++it) {
+        const double phi = 0.5 * std::erfc(-x / std::sqrt(2.0));
+        const double pdf = std::exp(-0.5 * x * x) / std::sqrt(2.0 * M_PI);
+        const double step = (phi - p) / std::max(pdf, 1e-300);
+        x -= std::clamp(step, -1.0, 1.0);
+        if (std::abs(step) < 1e-12) break;
+      }
+      t[i] = static_cast<float>(x);
+    }
+    return t;
+  }();
+  return table;
+}
+
+// Piecewise-linear log2 (exact at powers of two), monotonic: good enough to choose mip levels.
+inline float fastLog2(float x) {
+  uint32_t bits;
+  std::memcpy(&bits, &x, sizeof bits);
+  return static_cast<float>(bits) * (1.0f / 8388608.0f) - 127.0f;
+}
+
+inline int floorInt(float x) {
+  const int i = static_cast<int>(x);
+  return i - (static_cast<float>(i) > x);
+}
+
+// Fraction of a footprint [c - f/2, c + f/2] covered by the band [lo, hi].
+inline float coverage(float c, float f, float lo, float hi) {
+  const float a = std::max(c - 0.5f * f, lo), b = std::min(c + 0.5f * f, hi);
+  return std::clamp((b - a) / f, 0.0f, 1.0f);
+}
+
+// Positive remainder of x / period.
+inline float wrap(float x, float period) {
+  return x - period * static_cast<float>(floorInt(x / period));
+}
+
+Eigen::Matrix3d rotZ(double a) {
+  return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).matrix();
+}
+
+// Another vehicle in one frame: an axis-aligned box relative to the camera centre.
+struct Box {
+  float lo[3], hi[3];
+  float grey;
+  float umin, umax, vmin, vmax;  // bounding rectangle in normalised coordinates
+};
+
+}  // namespace
+
+struct DriveSimulator::Impl {
+  explicit Impl(const Scenario& s) : scenario(s) {}
+
+  /// World -> camera rotation and camera centre at time t_s.
+  void pose(double t_s, Eigen::Matrix3d* R_WtoC, Eigen::Vector3d* C_W, FrameTruth* truth) const;
+  void renderInto(double t_s, uint64_t index, cv::Mat* out) const;
+
+  Scenario scenario;
+  bool valid = false;
+  int64_t frames = 0;
+  std::unique_ptr<MotionProfile> profile;
+  MipTexture road, blotch;
+  int sw = 0, sh = 0;       // supersampled grid size
+  std::vector<float> rays;  // (u, v) undistorted normalised coordinates per sub-sample
+  float alpha2 = 0.0f;      // squared angular size of a sub-sample
+  std::array<std::array<float, kPanels>, 2> panel_height{}, panel_grey{};
+};
+
+DriveSimulator::DriveSimulator(const Scenario& scenario) : impl_(std::make_unique<Impl>(scenario)) {
+  Impl& m = *impl_;
+  std::string why;
+  if (!scenario.isValid(&why)) {
+    VCALIB_LOG_ERROR(kLog, "invalid scenario: %s (no frames)", why.c_str());
+    return;
+  }
+  m.valid = true;
+  m.profile = std::make_unique<MotionProfile>(scenario);
+  m.frames = static_cast<int64_t>(std::floor(m.profile->durationS() * scenario.fps + 1e-9));
+  m.road = MipTexture(asphaltTile(kRoadTileN, streamSeed(scenario.seed, 10, 0)), kRoadTileN);
+  m.blotch = MipTexture(blotchTile(kBlotchTileN, streamSeed(scenario.seed, 11, 0)), kBlotchTileN);
+  Rng rng(streamSeed(scenario.seed, 12, 0));
+  for (int side = 0; side < 2; ++side)
+    for (int i = 0; i < kPanels; ++i) {
+      const bool gap = rng.uniform() < 0.08;
+      m.panel_height[side][i] = gap ? 0.0f : static_cast<float>(rng.uniform(2.5, 7.0));
+      m.panel_grey[side][i] = static_cast<float>(rng.uniform(70.0, 170.0));
+    }
+
+  const CameraModel& cam = scenario.camera;
+  const int ss = scenario.supersampling;
+  m.sw = cam.width * ss;
+  m.sh = cam.height * ss;
+  m.rays.resize(static_cast<size_t>(m.sw) * m.sh * 2);
+  for (int r = 0; r < m.sh; ++r)
+    for (int c = 0; c < m.sw; ++c) {
+      // Sub-sample centres inside the pixel; pixel centres at integer coordinates.
+      const Eigen::Vector2d px((c + 0.5) / ss - 0.5, (r + 0.5) / ss - 0.5);
+      const Eigen::Vector2d n = cam.normalize(px);
+      const size_t i = (static_cast<size_t>(r) * m.sw + c) * 2;
+      m.rays[i] = static_cast<float>(n.x());
+      m.rays[i + 1] = static_cast<float>(n.y());
+    }
+  const double alpha = 2.0 / ((cam.fx + cam.fy) * ss);
+  m.alpha2 = static_cast<float>(alpha * alpha);
+}
+
+DriveSimulator::~DriveSimulator() = default;
+
+const Scenario& DriveSimulator::scenario() const {
+  return impl_->scenario;
+}
+bool DriveSimulator::valid() const {
+  return impl_->valid;
+}
+int64_t DriveSimulator::frameCount() const {
+  return impl_->frames;
+}
+double DriveSimulator::durationS() const {
+  return impl_->valid ? impl_->profile->durationS() : 0.0;
+}
+
+void DriveSimulator::Impl::pose(double t_s, Eigen::Matrix3d* R_WtoC, Eigen::Vector3d* C_W,
+                                FrameTruth* truth) const {
+  const VehicleState v = profile->at(t_s);
+  MountingAngles a = scenario.mounting.angles;
+  if (scenario.mount_step_time_s >= 0 && t_s >= scenario.mount_step_time_s) {
+    a.yaw_deg += scenario.mount_step_delta.yaw_deg;
+    a.pitch_deg += scenario.mount_step_delta.pitch_deg;
+    a.roll_deg += scenario.mount_step_delta.roll_deg;
+  }
+  const Eigen::Matrix3d R_VtoC = rotationFromMounting(a);
+  // Body -> road-aligned frame; the body rotates about the camera centre.
+  const Eigen::Matrix3d R_BodyToRoad =
+      (Eigen::AngleAxisd(v.body_pitch_rad, Eigen::Vector3d::UnitY()) *
+       Eigen::AngleAxisd(v.body_roll_rad, Eigen::Vector3d::UnitX()))
+          .toRotationMatrix();
+  const Eigen::Matrix3d R_RoadToC = R_VtoC * R_BodyToRoad.transpose();
+  *R_WtoC = R_RoadToC * rotZ(v.heading_rad).transpose();
+  *C_W = Eigen::Vector3d(v.x_m, v.y_m, scenario.mounting.height_m);
+  if (truth) {
+    truth->R_VtoC = R_VtoC;
+    truth->mount = a;
+    truth->R_RoadToC = R_RoadToC;
+    truth->height_m = scenario.mounting.height_m;
+    truth->speed_m_s = v.speed_m_s;
+    truth->yaw_rate_rad_s = v.yaw_rate_rad_s;
+    truth->accel_m_s2 = v.accel_m_s2;
+    truth->position_W = Eigen::Vector3d(v.x_m, v.y_m, 0.0);
+    truth->heading_rad = v.heading_rad;
+  }
+}
+
+FrameTruth DriveSimulator::truth(int64_t index) const {
+  FrameTruth t;
+  if (!impl_->valid) return t;
+  t.t_ns = std::llround(static_cast<double>(index) * 1e9 / impl_->scenario.fps);
+  Eigen::Matrix3d R;
+  Eigen::Vector3d C;
+  impl_->pose(static_cast<double>(t.t_ns) * 1e-9, &R, &C, &t);
+  return t;
+}
+
+Frame DriveSimulator::render(int64_t index) const {
+  Frame f;
+  if (!impl_->valid || index < 0 || index >= impl_->frames) return f;
+  f.t_ns = std::llround(static_cast<double>(index) * 1e9 / impl_->scenario.fps);
+  f.sequence = static_cast<uint64_t>(index);
+  impl_->renderInto(static_cast<double>(f.t_ns) * 1e-9, static_cast<uint64_t>(index), &f.gray);
+  return f;
+}
+
+void DriveSimulator::Impl::renderInto(double t_s, uint64_t index, cv::Mat* out) const {
+  const Scenario& sc = scenario;
+  Eigen::Matrix3d R_WtoC;
+  Eigen::Vector3d C;
+  pose(t_s, &R_WtoC, &C, nullptr);
+  const Eigen::Matrix3f R_CtoW = R_WtoC.transpose().cast<float>();
+  // World ray of a sub-sample (u, v, 1): d = u * a + v * b + c.
+  const float ax = R_CtoW(0, 0), ay = R_CtoW(1, 0), az = R_CtoW(2, 0);
+  const float bx = R_CtoW(0, 1), by = R_CtoW(1, 1), bz = R_CtoW(2, 1);
+  const float cx = R_CtoW(0, 2), cy = R_CtoW(1, 2), cz = R_CtoW(2, 2);
+  const float h = static_cast<float>(C.z());
+  const float h2a2 = h * h * alpha2;
+  const float cam_y = static_cast<float>(C.y());
+  // Texture offsets: the camera position modulo each pattern's period (keeps floats small).
+  const double road_period = kRoadTileN * static_cast<double>(kRoadTexelM);
+  const float road_u0 = static_cast<float>(std::fmod(C.y(), road_period));
+  const float road_v0 = static_cast<float>(std::fmod(C.x(), road_period));
+  const double blotch_period = kBlotchTileN * static_cast<double>(kBlotchTexelM);
+  const float blotch_u0 = static_cast<float>(std::fmod(C.y(), blotch_period));
+  const float blotch_v0 = static_cast<float>(std::fmod(C.x(), blotch_period));
+  const float dash_x0 = static_cast<float>(std::fmod(C.x(), static_cast<double>(kDashPeriodM)));
+  const double wall_period = kPanels * static_cast<double>(kPanelM);
+  const float wall_x0 = static_cast<float>(std::fmod(C.x(), wall_period));
+  const float wall_u0 =
+      static_cast<float>(std::fmod(C.x(), road_period * kWallTexelM / kRoadTexelM));
+  const float inv_road_texel = 1.0f / kRoadTexelM, inv_blotch_texel = 1.0f / kBlotchTexelM;
+  const float log2_road_texel = std::log2(kRoadTexelM), log2_wall_texel = std::log2(kWallTexelM);
+  const float blotch_level_shift = std::log2(kBlotchTexelM / kRoadTexelM);
+  const float wall_rel[2] = {kWallLeftYM - cam_y, kWallRightYM - cam_y};
+  const bool between_walls = wall_rel[0] > 0.0f && wall_rel[1] < 0.0f;
+  const float cos_h = static_cast<float>(std::cos(profile->at(t_s).heading_rad));
+  const float sin_h = static_cast<float>(std::sin(profile->at(t_s).heading_rad));
+
+  // Other vehicles of this frame.
+  std::vector<Box> boxes;
+  const VehicleState vs = profile->at(t_s);
+  for (const OtherVehicle& ov : sc.other_vehicles) {
+    const double xc = ov.start_x_m + vs.distance_m + ov.relative_speed_m_s * t_s;
+    Box b;
+    const double lo[3] = {xc - 0.5 * ov.length_m, ov.lateral_y_m - 0.5 * ov.width_m, 0.0};
+    const double hi[3] = {xc + 0.5 * ov.length_m, ov.lateral_y_m + 0.5 * ov.width_m, ov.height_m};
+    for (int k = 0; k < 3; ++k) {
+      b.lo[k] = static_cast<float>(lo[k] - C[k]);
+      b.hi[k] = static_cast<float>(hi[k] - C[k]);
+    }
+    b.grey = ov.grey;
+    b.umin = b.vmin = 1e30f;
+    b.umax = b.vmax = -1e30f;
+    int in_front = 0;
+    for (int corner = 0; corner < 8; ++corner) {
+      const Eigen::Vector3d p_W((corner & 1) ? hi[0] : lo[0], (corner & 2) ? hi[1] : lo[1],
+                                (corner & 4) ? hi[2] : lo[2]);
+      const Eigen::Vector3d p_C = R_WtoC * (p_W - C);
+      if (p_C.z() <= 0.05) continue;
+      ++in_front;
+      b.umin = std::min(b.umin, static_cast<float>(p_C.x() / p_C.z()));
+      b.umax = std::max(b.umax, static_cast<float>(p_C.x() / p_C.z()));
+      b.vmin = std::min(b.vmin, static_cast<float>(p_C.y() / p_C.z()));
+      b.vmax = std::max(b.vmax, static_cast<float>(p_C.y() / p_C.z()));
+    }
+    if (in_front == 0) continue;
+    if (in_front < 8) b.umin = b.vmin = -1e30f, b.umax = b.vmax = 1e30f;  // straddles the camera
+    boxes.push_back(b);
+  }
+
+  const int W = sc.camera.width, H = sc.camera.height, ss = sc.supersampling;
+  out->create(H, W, CV_8UC1);
+  std::vector<float> acc(static_cast<size_t>(W));
+  const float inv_n = 1.0f / static_cast<float>(ss * ss);
+  const std::array<float, 4096>& gauss = gaussianTable();
+  const float sigma = static_cast<float>(sc.pixel_noise_sigma);
+  Rng noise(streamSeed(sc.seed, 2, index));
+  const bool walls = sc.walls, shadows = sc.shadows;
+
+  // Grey of the scene along the world ray d (from the camera centre).
+  auto shade = [&](float u, float v) -> float {
+    const float dx = ax * u + bx * v + cx, dy = ay * u + by * v + cy, dz = az * u + bz * v + cz;
+    const float n2 = u * u + v * v + 1.0f;
+    float best = kFarM;
+    int kind = 0;  // 0 sky, 1 road, 2 wall, 3 vehicle
+    float s_road = 0.0f;
+    if (dz < 0.0f) {
+      s_road = -h / dz;
+      if (s_road * s_road * n2 < kFarM * kFarM) {
+        best = s_road;
+        kind = 1;
+      } else {
+        kind = 4;  // road beyond kFarM: its mean
+      }
+    }
+    int wall_side = 0;
+    float wall_panel_x = 0.0f;
+    // Between the walls, a ray that meets the road between them meets no wall first.
+    const bool road_before_walls =
+        kind == 1 && between_walls && s_road * dy < wall_rel[0] && s_road * dy > wall_rel[1];
+    if (walls && dy != 0.0f && !road_before_walls) {
+      const float inv_dy = 1.0f / dy;
+      for (int side = 0; side < 2; ++side) {
+        const float s = wall_rel[side] * inv_dy;
+        if (!(s > 0.0f) || s >= best || s * s * n2 > kFarM * kFarM) continue;
+        const float z = h + s * dz;
+        const float px = wall_x0 + s * dx;
+        const int panel = floorInt(px * (1.0f / kPanelM)) & (kPanels - 1);
+        if (z >= 0.0f && z < panel_height[side][static_cast<size_t>(panel)]) {
+          best = s;
+          kind = 2;
+          wall_side = side;
+          wall_panel_x = px;
+        }
+      }
+    }
+    const Box* hit_box = nullptr;
+    int hit_axis = 0;
+    for (const Box& b : boxes) {
+      if (u < b.umin || u > b.umax || v < b.vmin || v > b.vmax) continue;
+      const float d[3] = {dx, dy, dz};
+      float tmin = 0.0f, tmax = best;
+      int axis = -1;
+      for (int k = 0; k < 3; ++k) {
+        const float inv = 1.0f / d[k];
+        float t0 = b.lo[k] * inv, t1 = b.hi[k] * inv;
+        if (t0 > t1) std::swap(t0, t1);
+        if (t0 > tmin) tmin = t0, axis = k;
+        tmax = std::min(tmax, t1);
+      }
+      if (axis >= 0 && tmin <= tmax && tmin < best) {
+        best = tmin;
+        kind = 3;
+        hit_box = &b;
+        hit_axis = axis;
+      }
+    }
+
+    switch (kind) {
+      case 1: {
+        const float lx = s_road * dx, ly = s_road * dy;
+        const float inv_dz = 1.0f / -dz;
+        const float f2 = h2a2 * n2 * std::sqrt(n2) * inv_dz * inv_dz * inv_dz;  // footprint, m^2
+        const float level = 0.5f * fastLog2(f2) - log2_road_texel;
+        const float fine =
+            road.sample((road_u0 + ly) * inv_road_texel, (road_v0 + lx) * inv_road_texel, level);
+        const float coarse =
+            blotch.sample((blotch_u0 + ly) * inv_blotch_texel, (blotch_v0 + lx) * inv_blotch_texel,
+                          level - blotch_level_shift);
+        float g =
+            kRoadGrey + kRoadGrainGain * (fine - 128.0f) + kRoadBlotchGain * (coarse - 128.0f);
+        const float fm = std::max(std::sqrt(f2), 1e-3f);
+        const float wy = cam_y + ly;
+        for (const LaneLine& line : kLaneLines) {
+          if (std::abs(wy - line.y_m) > 0.5f * (kLineWidthM + fm)) continue;
+          float cov =
+              coverage(wy, fm, line.y_m - 0.5f * kLineWidthM, line.y_m + 0.5f * kLineWidthM);
+          if (line.dashed) {
+            const float xd = wrap(dash_x0 + lx, kDashPeriodM);
+            cov *= coverage(xd, fm, 0.0f, kDashM) +
+                   coverage(xd, fm, kDashPeriodM, kDashPeriodM + kDashM);
+          }
+          const float paint = kPaintGrey + kPaintGrainGain * (fine - 128.0f);
+          g += cov * (paint - g);
+        }
+        if (shadows) {
+          const float vx = cos_h * lx + sin_h * ly, vy = -sin_h * lx + cos_h * ly;
+          for (const Blob& bl : kShadows) {
+            const float ex = (vx - bl.x) / bl.ax, ey = (vy - bl.y) / bl.ay;
+            const float q = ex * ex + ey * ey;
+            if (q > 1.5f) continue;
+            const float inside =
+                std::clamp((1.0f - std::sqrt(q)) / kShadowSoftness + 0.5f, 0.0f, 1.0f);
+            g *= 1.0f - kShadowDepth * inside;
+          }
+        }
+        return g;
+      }
+      case 2: {
+        const float s = best;
+        const float z = h + s * dz;
+        const float rel = wall_rel[wall_side];
+        const float ady = std::abs(dy);
+        const float f2 = rel * rel * alpha2 * n2 * std::sqrt(n2) / (ady * ady * ady);
+        const float level = 0.5f * fastLog2(f2) - log2_wall_texel;
+        const float fine =
+            road.sample((wall_u0 + s * dx) * (1.0f / kWallTexelM), z * (1.0f / kWallTexelM), level);
+        const int panel = floorInt(wall_panel_x * (1.0f / kPanelM)) & (kPanels - 1);
+        float g = panel_grey[wall_side][static_cast<size_t>(panel)] + 0.5f * (fine - 128.0f);
+        const float fm = std::max(std::sqrt(f2), 1e-3f);
+        const float xp =
+            wall_panel_x - kPanelM * static_cast<float>(floorInt(wall_panel_x * (1.0f / kPanelM)));
+        const float joint = std::max(coverage(xp, fm, 0.0f, 0.5f * kJointM),
+                                     coverage(xp, fm, kPanelM - 0.5f * kJointM, kPanelM));
+        const float zb = wrap(z, 1.5f);  // horizontal joints every 1.5 m
+        const float joint_h =
+            coverage(zb, fm, 0.0f, 0.5f * kJointM) + coverage(zb, fm, 1.5f - 0.5f * kJointM, 1.5f);
+        return g + std::min(1.0f, joint + joint_h) * (kJointGrey - g);
+      }
+      case 3: {
+        const float t = best;
+        const float p[3] = {t * dx, t * dy, h + t * dz};  // relative x, y; absolute z
+        const float height = hit_box->hi[2] + h;
+        float g = hit_box->grey;
+        if (hit_axis == 2) return std::min(255.0f, g * 1.25f);  // roof
+        if (hit_axis == 1) g *= 0.8f;                           // side
+        const int along = hit_axis == 0 ? 1 : 0;
+        const float inset = 0.3f;
+        const bool in_window = p[2] > 0.55f * height && p[2] < 0.85f * height &&
+                               p[along] > hit_box->lo[along] + inset &&
+                               p[along] < hit_box->hi[along] - inset;
+        if (in_window) return g * 0.35f;
+        if (p[2] < 0.35f) return g * 0.45f;  // wheels and bumper shadow
+        return g;
+      }
+      case 4:
+        return kRoadGrey;
+      default: {
+        const float e = dz / std::sqrt(n2);  // elevation sine
+        return 175.0f + 50.0f * std::min(1.0f, 3.0f * e);
+      }
+    }
+  };
+
+  uint64_t bits = 0;
+  int bits_left = 0;
+  for (int y = 0; y < H; ++y) {
+    std::fill(acc.begin(), acc.end(), 0.0f);
+    for (int sy = 0; sy < ss; ++sy) {
+      const float* ray = &rays[static_cast<size_t>(y * ss + sy) * sw * 2];
+      for (int x = 0; x < W; ++x) {
+        float sum = 0.0f;
+        for (int sx = 0; sx < ss; ++sx, ray += 2) sum += shade(ray[0], ray[1]);
+        acc[static_cast<size_t>(x)] += sum;
+      }
+    }
+    uint8_t* row = out->ptr<uint8_t>(y);
+    for (int x = 0; x < W; ++x) {
+      if (bits_left == 0) {
+        bits = noise.next();
+        bits_left = 4;
+      }
+      const float n = gauss[bits & 4095u];
+      bits >>= 16;
+      --bits_left;
+      const float g = acc[static_cast<size_t>(x)] * inv_n + sigma * n;
+      row[x] = static_cast<uint8_t>(std::clamp(g + 0.5f, 0.0f, 255.0f));
+    }
+  }
+}
+
+Eigen::Matrix3d DriveSimulator::roadHomography(int64_t a, int64_t b) const {
+  if (!impl_->valid) return Eigen::Matrix3d::Identity();
+  const CameraModel& cam = impl_->scenario.camera;
+  Eigen::Matrix3d K;
+  K << cam.fx, 0, cam.cx, 0, cam.fy, cam.cy, 0, 0, 1;
+  // G maps road points (X, Y, 1) in world coordinates to pixels: K [r1 r2 -R C].
+  auto roadToPixel = [&](int64_t index) {
+    Eigen::Matrix3d R;
+    Eigen::Vector3d C;
+    impl_->pose(static_cast<double>(truth(index).t_ns) * 1e-9, &R, &C, nullptr);
+    Eigen::Matrix3d G;
+    G.col(0) = R.col(0);
+    G.col(1) = R.col(1);
+    G.col(2) = -R * C;
+    return Eigen::Matrix3d(K * G);
+  };
+  Eigen::Matrix3d Hab = roadToPixel(b) * roadToPixel(a).inverse();
+  return Hab / Hab(2, 2);
+}
+
+std::vector<VehicleSample> DriveSimulator::vehicleSamples(int64_t t0_ns, int64_t t1_ns) const {
+  std::vector<VehicleSample> out;
+  if (!impl_->valid) return out;
+  const Scenario& sc = impl_->scenario;
+  const double period_ns = 1e9 / sc.can_rate_hz;
+  const int64_t end_ns = std::min(t1_ns, static_cast<int64_t>(std::floor(durationS() * 1e9)) + 1);
+  int64_t k = std::max<int64_t>(
+      0, static_cast<int64_t>(std::ceil(static_cast<double>(t0_ns) / period_ns)) - 1);
+  for (;; ++k) {
+    const int64_t t_ns = std::llround(static_cast<double>(k) * period_ns);
+    if (t_ns >= end_ns) break;
+    if (t_ns < t0_ns) continue;
+    const VehicleState v = impl_->profile->at(static_cast<double>(t_ns) * 1e-9);
+    Rng rng(streamSeed(sc.seed, 3, static_cast<uint64_t>(k)));
+    VehicleSample s;
+    s.t_ns = t_ns;
+    // Wheel-speed sensors read exactly zero at standstill.
+    const double speed = v.speed_m_s * sc.odometer_scale + sc.speed_noise_m_s * rng.gaussian();
+    s.speed_m_s = v.speed_m_s > 0.0 ? std::max(0.0, speed) : 0.0;
+    s.yaw_rate_rad_s = v.yaw_rate_rad_s + sc.yaw_rate_noise_rad_s * rng.gaussian();
+    s.has_speed = s.has_yaw_rate = true;
+    out.push_back(s);
+  }
+  return out;
+}
+
+}  // namespace vcalib::sim
