@@ -22,6 +22,21 @@ std::string defaultChannel(std::string_view kind, std::string_view camera) {
   return out;
 }
 
+bool LcmOutputOptions::isValid(std::string* why) const {
+  auto fail = [&](const std::string& msg) {
+    if (why) *why = "lcm: " + msg;
+    return false;
+  };
+  if (!url.empty() && url.rfind("udpm://", 0) != 0 && url.rfind("memq://", 0) != 0 &&
+      url.rfind("file://", 0) != 0)
+    return fail(
+        "'url' must be empty (LCM's default) or start with udpm://, memq:// or file://, got '" +
+        url + "'");
+  if (!extrinsics_channel.empty() && extrinsics_channel == status_channel)
+    return fail("'extrinsics_channel' and 'status_channel' must differ");
+  return true;
+}
+
 std::string lcmCreateFailureMessage(const std::string& url) {
   const std::string shown =
       url.empty() ? "the default URL (udpm://239.255.76.67:7667?ttl=0)" : "URL '" + url + "'";
@@ -51,6 +66,13 @@ LcmPublisher::LcmPublisher(std::string url, std::string extrinsics_channel,
       extrinsics_channel_(std::move(extrinsics_channel)),
       status_channel_(std::move(status_channel)),
       log_prefix_("lcm " + (url_.empty() ? std::string("default") : url_)) {}
+
+LcmPublisher::LcmPublisher(const LcmOutputOptions& options, std::string_view camera)
+    : LcmPublisher(options.url,
+                   options.extrinsics_channel.empty() ? defaultChannel("EXTRINSICS", camera)
+                                                      : options.extrinsics_channel,
+                   options.status_channel.empty() ? defaultChannel("STATUS", camera)
+                                                  : options.status_channel) {}
 
 LcmPublisher::~LcmPublisher() {
   close();

@@ -20,6 +20,15 @@ namespace vcalib {
 /// "VCALIB_EXTRINSICS_FRONT_LEFT".
 std::string defaultChannel(std::string_view kind, std::string_view camera);
 
+/// The LCM output as configured; empty fields take the defaults.
+struct LcmOutputOptions {
+  std::string url;                 ///< "" = LCM's default (udpm://239.255.76.67:7667?ttl=0)
+  std::string extrinsics_channel;  ///< "" = defaultChannel("EXTRINSICS", camera)
+  std::string status_channel;      ///< "" = defaultChannel("STATUS", camera)
+  /// Checks the URL's provider (udpm://, memq://, file://) and that set channels differ.
+  bool isValid(std::string* why) const;
+};
+
 /// The text explaining why lcm_create failed for url and how to fix it (shown to the user).
 std::string lcmCreateFailureMessage(const std::string& url);
 
@@ -32,6 +41,8 @@ class LcmPublisher {
   /// url: an LCM provider URL ("" = LCM's default, udpm://239.255.76.67:7667?ttl=0); also
   /// memq:// (in-process) and file://PATH?mode=w (an LCM log file).
   LcmPublisher(std::string url, std::string extrinsics_channel, std::string status_channel);
+  /// From configuration, with the default channels of camera where the options leave them empty.
+  LcmPublisher(const LcmOutputOptions& options, std::string_view camera);
   ~LcmPublisher();
   LcmPublisher(const LcmPublisher&) = delete;
   LcmPublisher& operator=(const LcmPublisher&) = delete;

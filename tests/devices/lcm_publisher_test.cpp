@@ -19,17 +19,24 @@ TEST(LcmPublisher, DefaultChannelUpperCasesAndReplacesNonAlphanumerics) {
   EXPECT_EQ(defaultChannel("STATUS", "rear-left cam.2"), "VCALIB_STATUS_REAR_LEFT_CAM_2");
 }
 
+// Subscribes through LCM's C API: GCC 12's UBSan reports a false "invalid vptr" inside
+// lcm-cpp-impl.hpp's member-function subscription callback (pointer-to-member call), which
+// would abort the sanitizer build.
 struct Received {
   std::vector<std::string> channels;
   std::vector<extrinsics_t> extrinsics;
   std::vector<status_t> status;
-  void onExtrinsics(const lcm::ReceiveBuffer*, const std::string& ch, const extrinsics_t* m) {
-    channels.push_back(ch);
-    extrinsics.push_back(*m);
-  }
-  void onStatus(const lcm::ReceiveBuffer*, const std::string& ch, const status_t* m) {
-    channels.push_back(ch);
-    status.push_back(*m);
+  static void onMessage(const lcm_recv_buf_t* rbuf, const char* channel, void* user) {
+    auto* self = static_cast<Received*>(user);
+    self->channels.emplace_back(channel);
+    const int size = static_cast<int>(rbuf->data_size);
+    if (self->channels.back().find("EXTRINSICS") != std::string::npos) {
+      extrinsics_t m;
+      if (m.decode(rbuf->data, 0, size) == size) self->extrinsics.push_back(m);
+    } else {
+      status_t m;
+      if (m.decode(rbuf->data, 0, size) == size) self->status.push_back(m);
+    }
   }
 };
 
@@ -41,8 +48,9 @@ TEST(LcmPublisher, MemqPublishesDecodableMessages) {
   ASSERT_TRUE(pub.open(&why)) << why;
   ASSERT_NE(pub.handle(), nullptr);
   Received rx;
-  pub.handle()->subscribe("VCALIB_EXTRINSICS_T", &Received::onExtrinsics, &rx);
-  pub.handle()->subscribe("VCALIB_STATUS_T", &Received::onStatus, &rx);
+  lcm_t* raw = pub.handle()->getUnderlyingLCM();
+  ASSERT_NE(lcm_subscribe(raw, "VCALIB_EXTRINSICS_T", &Received::onMessage, &rx), nullptr);
+  ASSERT_NE(lcm_subscribe(raw, "VCALIB_STATUS_T", &Received::onMessage, &rx), nullptr);
 
   Calibration c;
   c.t_ns = 42'000;
@@ -151,6 +159,31 @@ TEST(LcmPublisher, RejectsEmptyOrEqualChannels) {
   EXPECT_NE(why.find("channel"), std::string::npos);
   EXPECT_FALSE(LcmPublisher("memq://", "X", "X").open(&why));
   EXPECT_NE(why.find("'X'"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace vcalib
+
+namespace vcalib {
+namespace {
+
+TEST(LcmOutputOptions, DefaultsToTheCameraChannelsAndChecksTheUrl) {
+  LcmOutputOptions o;
+  std::string why;
+  EXPECT_TRUE(o.isValid(&why)) << why;
+  LcmPublisher pub(o, "front left");
+  EXPECT_EQ(pub.url(), "");
+  EXPECT_EQ(pub.extrinsicsChannel(), "VCALIB_EXTRINSICS_FRONT_LEFT");
+  EXPECT_EQ(pub.statusChannel(), "VCALIB_STATUS_FRONT_LEFT");
+  o.status_channel = "MY_STATUS";
+  EXPECT_EQ(LcmPublisher(o, "x").statusChannel(), "MY_STATUS");
+  o.url = "tcp://nowhere";
+  EXPECT_FALSE(o.isValid(&why));
+  EXPECT_NE(why.find("'url'"), std::string::npos) << why;
+  o.url = "memq://";
+  o.extrinsics_channel = "MY_STATUS";
+  EXPECT_FALSE(o.isValid(&why));
+  EXPECT_NE(why.find("status_channel"), std::string::npos) << why;
 }
 
 }  // namespace
