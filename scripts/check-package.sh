@@ -24,6 +24,7 @@ expected=(
   usr/share/vcalib/lcmtypes/status_t.lcm
   usr/include/vcalib/lcmtypes/vcalib/extrinsics_t.hpp
   usr/include/vcalib/lcmtypes/vcalib/status_t.hpp
+  usr/share/doc/vcalib/operations.md
 )
 for e in "${examples[@]}"; do expected+=("usr/share/vcalib/examples/$e"); done
 
