@@ -78,7 +78,7 @@ bool OpenCvBaseline::measure(const Frame& prev, const Frame& cur, const PairMoti
   cv::calcOpticalFlowPyrLK(prev.gray, cur.gray, p0, p1, status, err,
                            cv::Size(baseline_.lk_window_px, baseline_.lk_window_px),
                            baseline_.lk_levels);
-  std::vector<cv::Point2f> q0, q1;
+  std::vector<cv::Point2d> q0, q1;
   for (size_t i = 0; i < p0.size(); ++i)
     if (status[i]) {
       q0.push_back(p0[i]);

@@ -1,0 +1,83 @@
+// Speed of the whole estimator per frame pair (vcalib vs the OpenCV baseline), one thread, on
+// simulator frames rendered once up front.
+#include <map>
+#include <memory>
+#include <utility>
+#include <vector>
+
+#include <benchmark/benchmark.h>
+#include <opencv2/core/utility.hpp>
+
+#include "drivers/sim/simulator.h"
+#include "estimator/calibrator.h"
+
+namespace {
+
+constexpr int kFrames = 24;  // rendered once per resolution, fed as consecutive pairs in a loop
+
+struct Drive {
+  vcalib::sim::Scenario scenario;
+  std::vector<vcalib::Frame> frames;
+  std::vector<vcalib::PairMotion> motion;  ///< motion[i]: frames[i] -> frames[i + 1]
+};
+
+const Drive& drive(int width, int height) {
+  static std::map<std::pair<int, int>, Drive> cache;
+  auto it = cache.find({width, height});
+  if (it != cache.end()) return it->second;
+  Drive d;
+  d.scenario = vcalib::sim::frontCameraScenario(width, height);
+  if (width > 640) d.scenario.camera.k1 = -0.25;
+  d.scenario.motion = {vcalib::sim::MotionSegment{(kFrames + 2) / d.scenario.fps, 15, 15, 0}};
+  vcalib::sim::DriveSimulator sim(d.scenario);
+  for (int i = 0; i < kFrames && i < sim.frameCount(); ++i) d.frames.push_back(sim.render(i));
+  for (size_t i = 0; i + 1 < d.frames.size(); ++i) {
+    vcalib::PairMotion m;
+    m.speed_known = true;
+    m.speed_m_s = 15.0;
+    m.distance_m = 15.0 * static_cast<double>(d.frames[i + 1].t_ns - d.frames[i].t_ns) * 1e-9;
+    d.motion.push_back(m);
+  }
+  return cache.emplace(std::make_pair(width, height), std::move(d)).first->second;
+}
+
+template <bool kBaseline>
+void BM_FramePair(benchmark::State& state) {
+  cv::setNumThreads(1);
+  const Drive& d = drive(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  if (d.frames.size() < 2) {
+    state.SkipWithError("simulator rendered no frames");
+    return;
+  }
+  vcalib::Mounting nominal = d.scenario.mounting;
+  nominal.angles.pitch_deg += 2.0;
+  const vcalib::CalibratorOptions options;
+  std::unique_ptr<vcalib::PairCalibrator> cal =
+      kBaseline ? vcalib::makeOpenCvBaseline(d.scenario.camera, nominal, options)
+                : vcalib::makeCalibrator(d.scenario.camera, nominal, options);
+  if (!cal) {
+    state.SkipWithError("estimator refused the scenario");
+    return;
+  }
+  size_t i = 0;
+  int64_t ok = 0;
+  for (auto _ : state) {
+    const vcalib::Calibration& c = cal->feed(d.frames[i], d.frames[i + 1], d.motion[i]);
+    benchmark::DoNotOptimize(c.R_VtoC.data());
+    i = (i + 1) % d.motion.size();
+    ok = c.measurements;
+  }
+  state.counters["accepted"] = static_cast<double>(ok);
+}
+
+void resolutions(benchmark::internal::Benchmark* b) {
+  b->Args({640, 480})->Args({1280, 720});
+  b->Unit(benchmark::kMillisecond)->Repetitions(5)->ReportAggregatesOnly(true)->MinTime(1.0);
+}
+
+BENCHMARK_TEMPLATE(BM_FramePair, false)->Name("vcalib_pair")->Apply(resolutions);
+BENCHMARK_TEMPLATE(BM_FramePair, true)->Name("opencv_baseline_pair")->Apply(resolutions);
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -1,0 +1,263 @@
+// Accuracy evaluation: the required simulator scenarios through the vcalib estimator and the
+// OpenCV baseline; prints errors, times to calibrated / recalibrating and milliseconds per pair.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <opencv2/core/utility.hpp>
+
+#include "drivers/sim/simulator.h"
+#include "estimator/calibrator.h"
+#include "estimator/mounting.h"
+
+namespace {
+
+using vcalib::CalibrationStatus;
+using vcalib::sim::Scenario;
+
+constexpr double kDegToRad = M_PI / 180.0;
+
+struct Case {
+  std::string name;
+  Scenario scenario;
+  bool drift = false;  ///< report recalibration after the scenario's mount step
+};
+
+/// Straight-driving gate of this program (the daemon has the real gates).
+struct Gate {
+  double min_speed_m_s = 5.0;
+  double max_yaw_rate_rad_s = 1.0 * kDegToRad;
+  double max_accel_m_s2 = 1.0;
+};
+
+/// Vehicle motion over [t0, t1) from the reported (noisy, scaled) vehicle samples; the
+/// acceleration is the least-squares slope of the speed over the last 0.5 s.
+vcalib::PairMotion motionOf(const vcalib::sim::DriveSimulator& sim, int64_t t0, int64_t t1) {
+  vcalib::PairMotion m;
+  const std::vector<vcalib::VehicleSample> s = sim.vehicleSamples(t0, t1);
+  double speed = 0, yaw = 0;
+  int n = 0;
+  for (const auto& v : s)
+    if (v.has_speed) {
+      speed += v.speed_m_s;
+      yaw += v.has_yaw_rate ? v.yaw_rate_rad_s : 0.0;
+      ++n;
+    }
+  if (n == 0) return m;
+  m.speed_known = true;
+  m.speed_m_s = speed / n;
+  m.yaw_rate_rad_s = yaw / n;
+  m.distance_m = m.speed_m_s * static_cast<double>(t1 - t0) * 1e-9;
+  double st = 0, sv = 0, stt = 0, stv = 0;
+  int k = 0;
+  for (const auto& v : sim.vehicleSamples(std::max<int64_t>(0, t1 - 500'000'000), t1))
+    if (v.has_speed) {
+      const double t = static_cast<double>(v.t_ns - t1) * 1e-9;
+      st += t;
+      sv += v.speed_m_s;
+      stt += t * t;
+      stv += t * v.speed_m_s;
+      ++k;
+    }
+  const double den = k * stt - st * st;
+  if (k >= 3 && den > 0) m.accel_m_s2 = (k * stv - st * sv) / den;
+  return m;
+}
+
+bool passes(const Gate& g, const vcalib::PairMotion& m) {
+  return m.speed_known && m.speed_m_s >= g.min_speed_m_s &&
+         std::abs(m.yaw_rate_rad_s) <= g.max_yaw_rate_rad_s &&
+         std::abs(m.accel_m_s2) <= g.max_accel_m_s2;
+}
+
+struct Result {
+  double rot_err_deg = NAN;
+  double height_err_pct = NAN;
+  std::optional<double> t_calibrated_s;  ///< first "calibrated"
+  std::optional<double> t_ok_s;          ///< from then on calibrated and within 0.2 deg
+  std::optional<double> t_recal_s;       ///< first "recalibrating" after the step, from the step
+  std::optional<double> t_new_s;  ///< after the step: from then on within 0.2 deg of the new truth
+  double ms_per_pair = NAN;       ///< median feed() time
+  int pairs_fed = 0;
+  std::string status;
+};
+
+struct Runner {
+  std::unique_ptr<vcalib::PairCalibrator> cal;
+  Result r;
+  std::vector<double> ms;
+  std::optional<double> last_bad_s, last_bad_after_step_s;
+};
+
+void report(const char* scenario, const char* estimator, const Result& r) {
+  auto opt = [](const std::optional<double>& v) {
+    char b[32];
+    if (v)
+      std::snprintf(b, sizeof b, "%.1f", *v);
+    else
+      std::snprintf(b, sizeof b, "-");
+    return std::string(b);
+  };
+  std::printf("| %-14s | %-8s | %8.3f | %7.2f | %6s | %6s | %6s | %6s | %7.2f | %5d | %-13s |\n",
+              scenario, estimator, r.rot_err_deg, r.height_err_pct, opt(r.t_calibrated_s).c_str(),
+              opt(r.t_ok_s).c_str(), opt(r.t_recal_s).c_str(), opt(r.t_new_s).c_str(),
+              r.ms_per_pair, r.pairs_fed, r.status.c_str());
+  std::fflush(stdout);
+}
+
+void run(const Case& c, bool with_baseline) {
+  vcalib::sim::DriveSimulator sim(c.scenario);
+  if (!sim.valid()) {
+    std::printf("| %-14s | scenario invalid |\n", c.name.c_str());
+    return;
+  }
+  vcalib::Mounting nominal = c.scenario.mounting;  // initial guess: 2 deg and 10% off
+  nominal.angles.yaw_deg += 2.0;
+  nominal.angles.pitch_deg += 2.0;
+  nominal.angles.roll_deg += 2.0;
+  nominal.height_m *= 1.1;
+  vcalib::CalibratorOptions options;
+  std::vector<Runner> runners;
+  runners.push_back({vcalib::makeCalibrator(c.scenario.camera, nominal, options), {}, {}, {}, {}});
+  if (with_baseline)
+    runners.push_back(
+        {vcalib::makeOpenCvBaseline(c.scenario.camera, nominal, options), {}, {}, {}, {}});
+  const Gate gate;
+  const double step_s = c.scenario.mount_step_time_s;
+  vcalib::Frame prev = sim.render(0);
+  for (int64_t i = 1; i < sim.frameCount(); ++i) {
+    vcalib::Frame cur = sim.render(i);
+    const vcalib::sim::FrameTruth truth = sim.truth(i);
+    const double t_s = static_cast<double>(cur.t_ns) * 1e-9;
+    const vcalib::PairMotion motion = motionOf(sim, prev.t_ns, cur.t_ns);
+    const bool fed = passes(gate, motion);
+    for (Runner& run : runners) {
+      if (fed) {
+        const auto t0 = std::chrono::steady_clock::now();
+        run.cal->feed(prev, cur, motion);
+        run.ms.push_back(
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
+                .count());
+        ++run.r.pairs_fed;
+      }
+      const vcalib::Calibration& cal = run.cal->calibration();
+      const double err = vcalib::rotationAngleDeg(truth.R_VtoC, cal.R_VtoC);
+      const bool calibrated = cal.status == CalibrationStatus::kCalibrated;
+      if (calibrated && !run.r.t_calibrated_s) run.r.t_calibrated_s = t_s;
+      if (!calibrated || err > 0.2) run.last_bad_s = t_s;
+      if (c.drift && step_s >= 0 && t_s >= step_s) {
+        if (!run.r.t_recal_s && cal.status == CalibrationStatus::kRecalibrating)
+          run.r.t_recal_s = t_s - step_s;
+        if (err > 0.2) run.last_bad_after_step_s = t_s - step_s;
+      }
+      run.r.rot_err_deg = err;
+      run.r.height_err_pct =
+          cal.height_m ? 100.0 * (*cal.height_m - truth.height_m) / truth.height_m : NAN;
+      run.r.status = vcalib::toString(cal.status);
+    }
+    prev = std::move(cur);
+  }
+  const double end_s = sim.durationS();
+  const char* names[] = {"vcalib", "opencv"};
+  for (size_t k = 0; k < runners.size(); ++k) {
+    Runner& run = runners[k];
+    if (!run.last_bad_s)
+      run.r.t_ok_s = 0.0;
+    else if (*run.last_bad_s < end_s - 1.0)
+      run.r.t_ok_s = *run.last_bad_s;
+    if (c.drift) {
+      if (!run.last_bad_after_step_s)
+        run.r.t_new_s = 0.0;
+      else if (*run.last_bad_after_step_s < end_s - step_s - 1.0)
+        run.r.t_new_s = *run.last_bad_after_step_s;
+    }
+    if (!run.ms.empty()) {
+      std::nth_element(run.ms.begin(),
+                       run.ms.begin() + static_cast<std::ptrdiff_t>(run.ms.size() / 2),
+                       run.ms.end());
+      run.r.ms_per_pair = run.ms[run.ms.size() / 2];
+    }
+    report(c.name.c_str(), names[k], run.r);
+    std::string why;
+    for (const auto& [reason, count] : run.cal->calibration().rejections)
+      why += " " + reason + "=" + std::to_string(count);
+    std::printf("|   %s rejections:%s\n", names[k], why.c_str());
+  }
+}
+
+std::vector<Case> cases(double seconds) {
+  using vcalib::sim::MotionSegment;
+  std::vector<Case> out;
+  auto straight = [&](Scenario s, double speed) {
+    s.motion = {MotionSegment{seconds, speed, speed, 0.0}};
+    s.pixel_noise_sigma = 2.0;
+    s.odometer_scale = 1.01;
+    return s;
+  };
+  out.push_back({"front_640", straight(vcalib::sim::frontCameraScenario(640, 480), 15.0)});
+  out.push_back({"left_640", straight(vcalib::sim::sideCameraScenario(640, 480), 6.0)});
+  out.push_back({"rear_640", straight(vcalib::sim::rearCameraScenario(640, 480), 10.0)});
+
+  Scenario hd = straight(vcalib::sim::frontCameraScenario(1280, 720), 15.0);
+  hd.camera.k1 = -0.25;
+  hd.motion = {MotionSegment{8, 15, 15, 0.0}, MotionSegment{6, 15, 15, 0.12},
+               MotionSegment{5, 15, 15, 0.0}, MotionSegment{4, 15, 3, 0.0},
+               MotionSegment{1.5, 3, 0, 0.0}, MotionSegment{3, 0, 0, 0.0},
+               MotionSegment{6, 0, 12, 0.0},  MotionSegment{5, 12, 12, -0.1},
+               MotionSegment{10, 14, 14, 0.0}};
+  hd.other_vehicles = {vcalib::sim::OtherVehicle{-25.0, 3.5, 4.0},
+                       vcalib::sim::OtherVehicle{-40.0, -3.5, 6.0}};
+  out.push_back({"front_720_mix", hd});
+
+  Scenario drift = straight(vcalib::sim::frontCameraScenario(640, 480), 15.0);
+  drift.motion = {MotionSegment{20.0 + seconds, 15, 15, 0.0}};
+  drift.mount_step_time_s = 20.0;
+  drift.mount_step_delta = {0.0, 1.0, 0.0};
+  out.push_back({"front_640_step", drift, true});
+  return out;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  double seconds = 30.0;
+  std::string only;
+  bool baseline = true;
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--seconds") && i + 1 < argc) {
+      seconds = std::atof(argv[++i]);
+    } else if (!std::strcmp(argv[i], "--scenario") && i + 1 < argc) {
+      only = argv[++i];
+    } else if (!std::strcmp(argv[i], "--no-baseline")) {
+      baseline = false;
+    } else {
+      std::fprintf(stderr,
+                   "usage: %s [--seconds S] [--scenario front_640|left_640|rear_640|"
+                   "front_720_mix|front_640_step] [--no-baseline]\n",
+                   argv[0]);
+      return 2;
+    }
+  }
+  if (!(seconds > 1.0)) {
+    std::fprintf(stderr, "--seconds must be > 1\n");
+    return 2;
+  }
+  cv::setNumThreads(1);
+  std::printf(
+      "Initial guess 2 deg off in yaw, pitch, roll and +10%% in height; odometer scale 1.01; "
+      "pixel noise sigma 2; gate: speed >= 5 m/s, |yaw rate| <= 1 deg/s, |accel| <= 1 m/s^2.\n"
+      "Times in seconds of drive time (t_ok: calibrated and <= 0.2 deg from then on; t_recal / "
+      "t_new: after the 1 deg step).\n\n");
+  std::printf("| %-14s | %-8s | %8s | %7s | %6s | %6s | %6s | %6s | %7s | %5s | %-13s |\n",
+              "scenario", "method", "rot_deg", "h_err%", "t_cal", "t_ok", "t_rcal", "t_new",
+              "ms/pair", "pairs", "final status");
+  std::printf("|%s|\n", std::string(112, '-').c_str());
+  for (const Case& c : cases(seconds))
+    if (only.empty() || only == c.name) run(c, baseline);
+  return 0;
+}
