@@ -111,6 +111,28 @@ struct Box {
   float umin, umax, vmin, vmax;  // bounding rectangle in normalised coordinates
 };
 
+// What a ray meets: surface kind (0 sky, 1 road, 2 wall, 3 vehicle, 4 road beyond kFarM),
+// distance along the ray (in units of its direction d), and what shading needs.
+struct Hit {
+  int kind;
+  float s, s_road;
+  int side;       // wall: 0 left, 1 right
+  float panel_x;  // wall: x along the wall pattern
+  const Box* box;
+  int axis;  // vehicle: face normal axis
+  float dx, dy, dz, n2;
+};
+
+// Same surface (no geometric edge between the two hits).
+inline bool sameSurface(const Hit& a, const Hit& b) {
+  if (a.kind != b.kind) return false;
+  if (a.kind == 2)
+    return a.side == b.side &&
+           floorInt(a.panel_x * (1.0f / kPanelM)) == floorInt(b.panel_x * (1.0f / kPanelM));
+  if (a.kind == 3) return a.box == b.box && a.axis == b.axis;
+  return true;
+}
+
 }  // namespace
 
 struct DriveSimulator::Impl {
@@ -125,9 +147,11 @@ struct DriveSimulator::Impl {
   int64_t frames = 0;
   std::unique_ptr<MotionProfile> profile;
   MipTexture road, blotch;
-  int sw = 0, sh = 0;       // supersampled grid size
-  std::vector<float> rays;  // (u, v) undistorted normalised coordinates per sub-sample
-  float alpha2 = 0.0f;      // squared angular size of a sub-sample
+  int sw = 0, sh = 0;              // supersampled grid size
+  std::vector<float> rays;         // (u, v) undistorted normalised coordinates per sub-sample
+  std::vector<float> centre_rays;  // the same per pixel centre
+  std::vector<float> corner_rays;  // the same per pixel corner ((W + 1) x (H + 1))
+  float alpha2 = 0.0f;             // squared angular size of a sub-sample
   std::array<std::array<float, kPanels>, 2> panel_height{}, panel_grey{};
 };
 
@@ -164,6 +188,22 @@ DriveSimulator::DriveSimulator(const Scenario& scenario) : impl_(std::make_uniqu
       const size_t i = (static_cast<size_t>(r) * m.sw + c) * 2;
       m.rays[i] = static_cast<float>(n.x());
       m.rays[i + 1] = static_cast<float>(n.y());
+    }
+  m.centre_rays.resize(static_cast<size_t>(cam.width) * cam.height * 2);
+  for (int r = 0; r < cam.height; ++r)
+    for (int c = 0; c < cam.width; ++c) {
+      const Eigen::Vector2d n = cam.normalize(Eigen::Vector2d(c, r));
+      const size_t i = (static_cast<size_t>(r) * cam.width + c) * 2;
+      m.centre_rays[i] = static_cast<float>(n.x());
+      m.centre_rays[i + 1] = static_cast<float>(n.y());
+    }
+  m.corner_rays.resize(static_cast<size_t>(cam.width + 1) * (cam.height + 1) * 2);
+  for (int r = 0; r <= cam.height; ++r)
+    for (int c = 0; c <= cam.width; ++c) {
+      const Eigen::Vector2d n = cam.normalize(Eigen::Vector2d(c - 0.5, r - 0.5));
+      const size_t i = (static_cast<size_t>(r) * (cam.width + 1) + c) * 2;
+      m.corner_rays[i] = static_cast<float>(n.x());
+      m.corner_rays[i + 1] = static_cast<float>(n.y());
     }
   const double alpha = 2.0 / ((cam.fx + cam.fy) * ss);
   m.alpha2 = static_cast<float>(alpha * alpha);
@@ -245,7 +285,6 @@ void DriveSimulator::Impl::renderInto(double t_s, uint64_t index, cv::Mat* out) 
   const float bx = R_CtoW(0, 1), by = R_CtoW(1, 1), bz = R_CtoW(2, 1);
   const float cx = R_CtoW(0, 2), cy = R_CtoW(1, 2), cz = R_CtoW(2, 2);
   const float h = static_cast<float>(C.z());
-  const float h2a2 = h * h * alpha2;
   const float cam_y = static_cast<float>(C.y());
   // Texture offsets: the camera position modulo each pattern's period (keeps floats small).
   const double road_period = kRoadTileN * static_cast<double>(kRoadTexelM);
@@ -301,15 +340,14 @@ void DriveSimulator::Impl::renderInto(double t_s, uint64_t index, cv::Mat* out) 
 
   const int W = sc.camera.width, H = sc.camera.height, ss = sc.supersampling;
   out->create(H, W, CV_8UC1);
-  std::vector<float> acc(static_cast<size_t>(W));
   const float inv_n = 1.0f / static_cast<float>(ss * ss);
   const std::array<float, 4096>& gauss = gaussianTable();
   const float sigma = static_cast<float>(sc.pixel_noise_sigma);
   Rng noise(streamSeed(sc.seed, 2, index));
   const bool walls = sc.walls, shadows = sc.shadows;
 
-  // Grey of the scene along the world ray d (from the camera centre).
-  auto shade = [&](float u, float v) -> float {
+  // The surface met by the ray of normalised coordinates (u, v).
+  auto intersect = [&](float u, float v, Hit* hit) {
     const float dx = ax * u + bx * v + cx, dy = ay * u + by * v + cy, dz = az * u + bz * v + cz;
     const float n2 = u * u + v * v + 1.0f;
     float best = kFarM;
@@ -366,8 +404,18 @@ void DriveSimulator::Impl::renderInto(double t_s, uint64_t index, cv::Mat* out) 
         hit_axis = axis;
       }
     }
+    *hit = Hit{kind, best, s_road, wall_side, wall_panel_x, hit_box, hit_axis, dx, dy, dz, n2};
+  };
 
-    switch (kind) {
+  // Grey of the surface hit, filtered over a footprint of angular size sqrt(a2).
+  auto shadeHit = [&](const Hit& hit, float a2) -> float {
+    const float dx = hit.dx, dy = hit.dy, dz = hit.dz, n2 = hit.n2, s_road = hit.s_road;
+    const float best = hit.s;
+    const float wall_panel_x = hit.panel_x;
+    const int wall_side = hit.side, hit_axis = hit.axis;
+    const Box* hit_box = hit.box;
+    const float h2a2 = h * h * a2;
+    switch (hit.kind) {
       case 1: {
         const float lx = s_road * dx, ly = s_road * dy;
         const float inv_dz = 1.0f / -dz;
@@ -412,7 +460,7 @@ void DriveSimulator::Impl::renderInto(double t_s, uint64_t index, cv::Mat* out) 
         const float z = h + s * dz;
         const float rel = wall_rel[wall_side];
         const float ady = std::abs(dy);
-        const float f2 = rel * rel * alpha2 * n2 * std::sqrt(n2) / (ady * ady * ady);
+        const float f2 = rel * rel * a2 * n2 * std::sqrt(n2) / (ady * ady * ady);
         const float level = 0.5f * fastLog2(f2) - log2_wall_texel;
         const float fine =
             road.sample((wall_u0 + s * dx) * (1.0f / kWallTexelM), z * (1.0f / kWallTexelM), level);
@@ -453,20 +501,43 @@ void DriveSimulator::Impl::renderInto(double t_s, uint64_t index, cv::Mat* out) 
     }
   };
 
+  // Adaptive supersampling: when the four corners and the centre of a pixel meet the same
+  // surface, the pixel is shaded once at its centre with the footprint of the whole pixel
+  // (mip-mapped textures and box-filtered markings filter it); at surface edges its ss x ss
+  // sub-samples are shaded and averaged.
+  std::vector<Hit> corners_top(static_cast<size_t>(W + 1)), corners_bottom(corners_top.size());
+  auto cornerRow = [&](int r, std::vector<Hit>* out_row) {
+    const float* ray = &corner_rays[static_cast<size_t>(r) * (W + 1) * 2];
+    for (int x = 0; x <= W; ++x, ray += 2) intersect(ray[0], ray[1], &(*out_row)[x]);
+  };
+  cornerRow(0, &corners_top);
+  const float pixel_a2 = alpha2 * static_cast<float>(ss * ss);
   uint64_t bits = 0;
   int bits_left = 0;
   for (int y = 0; y < H; ++y) {
-    std::fill(acc.begin(), acc.end(), 0.0f);
-    for (int sy = 0; sy < ss; ++sy) {
-      const float* ray = &rays[static_cast<size_t>(y * ss + sy) * sw * 2];
-      for (int x = 0; x < W; ++x) {
-        float sum = 0.0f;
-        for (int sx = 0; sx < ss; ++sx, ray += 2) sum += shade(ray[0], ray[1]);
-        acc[static_cast<size_t>(x)] += sum;
-      }
-    }
     uint8_t* row = out->ptr<uint8_t>(y);
-    for (int x = 0; x < W; ++x) {
+    const float* centre = &centre_rays[static_cast<size_t>(y) * W * 2];
+    cornerRow(y + 1, &corners_bottom);
+    for (int x = 0; x < W; ++x, centre += 2) {
+      Hit c;
+      intersect(centre[0], centre[1], &c);
+      const bool uniform = sameSurface(c, corners_top[x]) && sameSurface(c, corners_top[x + 1]) &&
+                           sameSurface(c, corners_bottom[x]) &&
+                           sameSurface(c, corners_bottom[x + 1]);
+      float g = 0.0f;
+      if (uniform) {
+        g = shadeHit(c, pixel_a2);
+      } else {
+        for (int sy = 0; sy < ss; ++sy) {
+          const float* ray = &rays[(static_cast<size_t>(y * ss + sy) * sw + x * ss) * 2];
+          for (int sx = 0; sx < ss; ++sx, ray += 2) {
+            Hit hs;
+            intersect(ray[0], ray[1], &hs);
+            g += shadeHit(hs, alpha2);
+          }
+        }
+        g *= inv_n;
+      }
       if (bits_left == 0) {
         bits = noise.next();
         bits_left = 4;
@@ -474,9 +545,9 @@ void DriveSimulator::Impl::renderInto(double t_s, uint64_t index, cv::Mat* out) 
       const float n = gauss[bits & 4095u];
       bits >>= 16;
       --bits_left;
-      const float g = acc[static_cast<size_t>(x)] * inv_n + sigma * n;
-      row[x] = static_cast<uint8_t>(std::clamp(g + 0.5f, 0.0f, 255.0f));
+      row[x] = static_cast<uint8_t>(std::clamp(g + sigma * n + 0.5f, 0.0f, 255.0f));
     }
+    corners_top.swap(corners_bottom);
   }
 }
 
