@@ -2,6 +2,7 @@
 // simulator frames rendered once up front.
 #include <map>
 #include <memory>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -68,6 +69,10 @@ void BM_FramePair(benchmark::State& state) {
     ok = c.measurements;
   }
   state.counters["accepted"] = static_cast<double>(ok);
+  std::string label;
+  for (const auto& [reason, count] : cal->calibration().rejections)
+    label += reason + "=" + std::to_string(count) + " ";
+  state.SetLabel(label);
 }
 
 void resolutions(benchmark::internal::Benchmark* b) {
