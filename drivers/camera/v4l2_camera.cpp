@@ -53,6 +53,7 @@ V4L2Camera::V4L2Camera(V4L2CameraOptions options, std::unique_ptr<V4L2Device> de
       dev_(std::move(device)),
       log_prefix_("v4l2 " + options_.device),
       backoff_(options_.reopen_backoff_min_ms * kMsToNs, options_.reopen_backoff_max_ms * kMsToNs) {
+  if (options_.fps > 0) frame_period_ns_ = std::llround(1e9 / options_.fps);
   for (const auto& f : options_.formats) {
     PixelFormat pf;
     if (parsePixelFormat(f, &pf)) preference_.push_back(pf);
@@ -84,13 +85,21 @@ int V4L2Camera::open() {
     VCALIB_LOG_ERROR(log_prefix_, "%s", why.c_str());
     return -EINVAL;
   }
+  backoff_.reset();
   const int rc = openDevice();
   if (rc < 0) {
-    VCALIB_LOG_ERROR(log_prefix_, "%s", last_error_.c_str() + log_prefix_.size() + 2);
+    const bool may_appear =
+        rc == -ENOENT || rc == -ENODEV || rc == -ENXIO || rc == -EIO || rc == -EBUSY;
+    VCALIB_LOG_ERROR(log_prefix_, "%s%s", last_error_.c_str() + log_prefix_.size() + 2,
+                     may_appear ? "; retrying with back-off" : "");
+    if (may_appear) {
+      active_ = true;
+      state_ = SourceState::kDisconnected;
+      next_reopen_ns_ = dev_->nowNs() + backoff_.next();
+    }
     return rc;
   }
   active_ = true;
-  backoff_.reset();
   state_ = SourceState::kStreaming;
   return 0;
 }
@@ -383,7 +392,6 @@ int V4L2Camera::read(Frame* frame, int timeout_ms) {
   if (!active_) return -EBADF;
   if (timeout_ms < 0) timeout_ms = options_.poll_timeout_ms;
   const int64_t deadline = dev_->nowNs() + timeout_ms * kMsToNs;
-  const int64_t stall_ns = options_.stall_periods * frame_period_ns_;
   for (;;) {
     int64_t now = dev_->nowNs();
     if (!device_open_) {
@@ -398,6 +406,7 @@ int V4L2Camera::read(Frame* frame, int timeout_ms) {
       }
     }
     // Wake up in time to see a stall even when the caller's timeout is longer.
+    const int64_t stall_ns = options_.stall_periods * frame_period_ns_;
     const int64_t until = std::min(deadline, last_frame_ns_ + stall_ns);
     const int wait_ms =
         static_cast<int>(std::max<int64_t>(0, (until - now + kMsToNs - 1) / kMsToNs));

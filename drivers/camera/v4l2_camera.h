@@ -62,18 +62,19 @@ class V4L2Camera final : public FrameSource {
 
   /// Opens, negotiates and starts streaming. 0, or -errno with lastError() set: -EINVAL for
   /// invalid options, a device that is no capture/streaming device or offers none of the
-  /// formats; the device's errno otherwise (-ENOENT, -EBUSY, ...). After a failed open() the
-  /// camera is closed; the caller decides whether to retry.
+  /// formats (the camera stays closed); the device's errno otherwise. A device that may still
+  /// appear (-ENOENT, -ENODEV, -ENXIO, -EIO, -EBUSY: e.g. a USB camera not enumerated yet) leaves
+  /// the camera kDisconnected, and read() keeps reopening it with back-off; close() gives up.
   int open() override;
   void close() override;
   int read(Frame* frame, int timeout_ms) override;
   SourceState state() const override { return state_.load(); }
   FrameSourceStats stats() const override;
-  int64_t framePeriodNs() const override { return frame_period_ns_; }
+  int64_t framePeriodNs() const override { return frame_period_ns_.load(); }
 
-  /// The format in use (valid after a successful open).
+  /// The format in use (valid after a successful open; the reading thread only).
   const V4L2Negotiated& negotiated() const { return negotiated_; }
-  /// The last error or fault, human-readable, naming the device.
+  /// The last error or fault, human-readable, naming the device (the reading thread only).
   const std::string& lastError() const { return last_error_; }
 
  private:
@@ -108,7 +109,7 @@ class V4L2Camera final : public FrameSource {
   std::atomic<int64_t> frames_{0};
   std::atomic<int64_t> dropped_{0};
   std::atomic<int64_t> reopens_{0};
-  int64_t frame_period_ns_ = 0;
+  std::atomic<int64_t> frame_period_ns_{0};
   int64_t last_frame_ns_ = 0;  ///< dequeue time of the last frame (or of the last open)
   int64_t next_reopen_ns_ = 0;
   Backoff backoff_;

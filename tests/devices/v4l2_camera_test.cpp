@@ -122,10 +122,31 @@ TEST(V4L2Camera, NonCaptureDeviceAndMissingNodeAreRefused) {
   r.dev->capabilities = V4L2_CAP_VIDEO_OUTPUT | V4L2_CAP_STREAMING;
   EXPECT_EQ(r.cam->open(), -EINVAL);
   EXPECT_NE(r.cam->lastError().find("not a single-planar video capture"), std::string::npos);
-  Rig m;
-  m.dev->open_error = ENOENT;
-  EXPECT_EQ(m.cam->open(), -ENOENT);
-  EXPECT_NE(m.cam->lastError().find("cannot open"), std::string::npos);
+  EXPECT_EQ(r.cam->state(), SourceState::kClosed);
+  Frame f;
+  EXPECT_EQ(r.cam->read(&f, 10), -EBADF) << "a wrong device is not retried";
+}
+
+// GIVEN a camera that is not there yet WHEN opened THEN open() reports it, and read() keeps
+// trying with back-off until it appears.
+TEST(V4L2Camera, MissingDeviceAtOpenIsRetriedByRead) {
+  Rig r;
+  r.dev->open_error = ENOENT;
+  EXPECT_EQ(r.cam->open(), -ENOENT);
+  EXPECT_NE(r.cam->lastError().find("cannot open"), std::string::npos);
+  EXPECT_EQ(r.cam->state(), SourceState::kDisconnected);
+  Frame f;
+  EXPECT_EQ(r.cam->read(&f, 150), -EAGAIN);
+  ASSERT_EQ(r.dev->open_attempts_ns.size(), 2u);
+  EXPECT_EQ(r.dev->open_attempts_ns[1] - r.dev->open_attempts_ns[0], 100 * kMs);
+  r.dev->open_error = 0;
+  EXPECT_EQ(r.cam->read(&f, 250), -EAGAIN);  // reopened at +300 ms, no frame yet
+  EXPECT_TRUE(r.dev->is_open);
+  r.grey(r.dev->now_ns + 10 * kMs, 0, 1);
+  ASSERT_EQ(r.cam->read(&f, 50), 0);
+  EXPECT_EQ(r.cam->state(), SourceState::kStreaming);
+  r.cam->close();
+  EXPECT_EQ(r.cam->read(&f, 10), -EBADF);
 }
 
 TEST(V4L2Camera, DriverWithoutFrameRateControlUsesTheRequestedRate) {
