@@ -12,7 +12,7 @@ namespace vcalib::recorded {
 bool readTextFile(const std::string& path, std::string* text, std::string* why);
 
 /// Splits text into lines at '\n'; a trailing '\r' is removed from each line. A final newline
-/// does not produce an extra empty line.
+/// does not produce an extra empty line. A leading UTF-8 byte-order mark is skipped.
 std::vector<std::string_view> splitLines(std::string_view text);
 
 /// Removes leading and trailing spaces, tabs and carriage returns.

@@ -28,6 +28,14 @@ TEST(MotionCsv, ReadsColumnsByNameWithExactTimes) {
   EXPECT_DOUBLE_EQ(s[1].yaw_rate_rad_s, -0.02);
 }
 
+TEST(MotionCsv, SkipsAUtf8ByteOrderMark) {
+  std::vector<VehicleSample> s;
+  std::string why;
+  ASSERT_TRUE(parseMotionCsv("\xEF\xBB\xBFt,speed_m_s,yaw_rate_rad_s\n0,1,0\n", "m.csv", &s, &why))
+      << why;
+  EXPECT_EQ(s.size(), 1u);
+}
+
 TEST(MotionCsv, IntegerNanosecondColumn) {
   std::vector<VehicleSample> s;
   std::string why;
