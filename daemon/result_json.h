@@ -1,0 +1,28 @@
+// The result JSON of vcalib replay (ARCHITECTURE.md contract) and the timeline entry builder.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "daemon/pipeline.h"
+#include "daemon/timeline.h"
+
+namespace vcalib {
+
+/// Throughput and timing of one run.
+struct RunTiming {
+  double wall_s = 0.0;  ///< wall time of the run, s
+  double frames_per_s = 0.0;
+};
+
+/// A timeline entry of the calibration at t_s.
+TimelineEntry timelineEntry(const Calibration& calibration, double t_s);
+
+/// The result JSON: status, R_e, mount_ypr_deg, height_m, t_c, frames, frame_pairs_used,
+/// measurements, spread_deg, timeline, rejections (gates and estimator), drift and timing.
+nlohmann::json resultJson(const Pipeline& pipeline, const std::vector<TimelineEntry>& timeline,
+                          const RunTiming& timing);
+
+}  // namespace vcalib
