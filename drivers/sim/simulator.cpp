@@ -5,6 +5,8 @@
 #include <array>
 #include <cmath>
 #include <cstring>
+#include <map>
+#include <mutex>
 #include <string>
 
 #include <Eigen/Geometry>
@@ -133,6 +135,26 @@ inline bool sameSurface(const Hit& a, const Hit& b) {
   return true;
 }
 
+// The seeded road texture tiles, shared by the simulators of the same seed in a process (the
+// tiles of the last few seeds are kept: tests and benchmarks create many simulators).
+struct SceneTextures {
+  MipTexture road, blotch;
+};
+
+std::shared_ptr<const SceneTextures> sceneTextures(uint64_t seed) {
+  static std::mutex mutex;
+  static std::map<uint64_t, std::shared_ptr<const SceneTextures>> cache;
+  constexpr size_t kMaxSeeds = 8;
+  const std::lock_guard<std::mutex> lock(mutex);
+  if (auto it = cache.find(seed); it != cache.end()) return it->second;
+  if (cache.size() >= kMaxSeeds) cache.clear();
+  auto t = std::make_shared<SceneTextures>();
+  t->road = MipTexture(asphaltTile(kRoadTileN, streamSeed(seed, 10, 0)), kRoadTileN);
+  t->blotch = MipTexture(blotchTile(kBlotchTileN, streamSeed(seed, 11, 0)), kBlotchTileN);
+  cache[seed] = t;
+  return t;
+}
+
 }  // namespace
 
 struct DriveSimulator::Impl {
@@ -146,7 +168,7 @@ struct DriveSimulator::Impl {
   bool valid = false;
   int64_t frames = 0;
   std::unique_ptr<MotionProfile> profile;
-  MipTexture road, blotch;
+  std::shared_ptr<const SceneTextures> textures;
   int sw = 0, sh = 0;              // supersampled grid size
   std::vector<float> rays;         // (u, v) undistorted normalised coordinates per sub-sample
   std::vector<float> centre_rays;  // the same per pixel centre
@@ -165,8 +187,7 @@ DriveSimulator::DriveSimulator(const Scenario& scenario) : impl_(std::make_uniqu
   m.valid = true;
   m.profile = std::make_unique<MotionProfile>(scenario);
   m.frames = static_cast<int64_t>(std::floor(m.profile->durationS() * scenario.fps + 1e-9));
-  m.road = MipTexture(asphaltTile(kRoadTileN, streamSeed(scenario.seed, 10, 0)), kRoadTileN);
-  m.blotch = MipTexture(blotchTile(kBlotchTileN, streamSeed(scenario.seed, 11, 0)), kBlotchTileN);
+  m.textures = sceneTextures(scenario.seed);
   Rng rng(streamSeed(scenario.seed, 12, 0));
   for (int side = 0; side < 2; ++side)
     for (int i = 0; i < kPanels; ++i) {
@@ -276,6 +297,8 @@ Frame DriveSimulator::render(int64_t index) const {
 
 void DriveSimulator::Impl::renderInto(double t_s, uint64_t index, cv::Mat* out) const {
   const Scenario& sc = scenario;
+  const MipTexture& road = textures->road;
+  const MipTexture& blotch = textures->blotch;
   Eigen::Matrix3d R_WtoC;
   Eigen::Vector3d C;
   pose(t_s, &R_WtoC, &C, nullptr);
