@@ -10,6 +10,7 @@ int main(int argc, char** argv) {
   vcalib::cli::addMonitorCommand(app);
   vcalib::cli::addDbcInfoCommand(app);
   vcalib::cli::addCanDecodeCommand(app);
+  vcalib::cli::addSimExportCommand(app);
   CLI11_PARSE(app, argc, argv);
   return 0;
 }

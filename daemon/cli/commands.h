@@ -11,5 +11,6 @@ void addReplayCommand(CLI::App& app);
 void addMonitorCommand(CLI::App& app);
 void addDbcInfoCommand(CLI::App& app);
 void addCanDecodeCommand(CLI::App& app);
+void addSimExportCommand(CLI::App& app);
 
 }  // namespace vcalib::cli
