@@ -76,6 +76,10 @@ struct FrameTruth {
 };
 
 /// Renders a scenario frame by frame. Same scenario and seed: same frames, bit for bit.
+/// World: road plane z = 0, the vehicle starts at the origin heading +x; lane lines along world x
+/// at y = +-1.75 m (dashed) and +-5.25 m (solid), walls at y = 8 m and -9 m. Body pitch/roll
+/// rotate the body about the camera centre (the camera stays height_m above the road).
+/// Thread-safe: the const functions may be called concurrently.
 class DriveSimulator {
  public:
   explicit DriveSimulator(const Scenario& scenario);
@@ -102,9 +106,14 @@ class DriveSimulator {
   std::unique_ptr<Impl> impl_;
 };
 
-/// Common scenarios used by tests, benchmarks and the demo.
+/// Common scenarios used by tests, benchmarks and the demo: 20 s straight drive with small yaw
+/// wander and body motion, walls on, no other vehicles or shadows, pixel noise 2, principal point
+/// at the image centre.
+/// Front: fx = fy = 0.9 * width, no distortion, 15 m/s.
 Scenario frontCameraScenario(int width = 640, int height = 480);  ///< pitch 5 deg, h 1.4 m
-Scenario sideCameraScenario(int width = 640, int height = 480);   ///< yaw 90, pitch 30, h 1.0 m
-Scenario rearCameraScenario(int width = 640, int height = 480);   ///< yaw 180, pitch 20, h 1.1 m
+/// Side: fx = fy = 0.6 * width, barrel distortion (k1 -0.15, k2 0.03), 6 m/s.
+Scenario sideCameraScenario(int width = 640, int height = 480);  ///< yaw 90, pitch 30, h 1.0 m
+/// Rear: fx = fy = 0.6 * width, barrel distortion (k1 -0.15, k2 0.03), 10 m/s.
+Scenario rearCameraScenario(int width = 640, int height = 480);  ///< yaw 180, pitch 20, h 1.1 m
 
 }  // namespace vcalib::sim
