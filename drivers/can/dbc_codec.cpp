@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <limits>
 
 namespace vcalib {
 
@@ -109,7 +110,10 @@ double rawToPhysical(const DbcSignal& s, uint64_t raw) {
 uint64_t physicalToRaw(const DbcSignal& s, double value) {
   double scaled = s.factor != 0.0 ? (value - s.offset) / s.factor : 0.0;
   if (s.value_type == DbcValueType::kFloat32) {
-    float f = static_cast<float>(scaled);
+    float f = std::fabs(scaled) > std::numeric_limits<float>::max()
+                  ? std::copysign(std::numeric_limits<float>::infinity(),
+                                  static_cast<float>(scaled > 0 ? 1 : -1))
+                  : static_cast<float>(scaled);
     uint32_t bits = 0;
     std::memcpy(&bits, &f, sizeof bits);
     return bits;

@@ -133,6 +133,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadLine{"(1.5) can0 800#00", 12, "above 7FF"},
         BadLine{"(1.5) can0 FFFFFFFF#00", 12, "error frame id"},
         BadLine{"(1.5) can0 123 00", 15, "expected '#'"},
+        BadLine{"(1.5) can0 20000040##0", 21, "neither CAN FD nor remote"},
+        BadLine{"(1.5) can0 20000040#R", 21, "neither CAN FD nor remote"},
         BadLine{"(1.5) can0 123##", 17, "flags digit"},
         BadLine{"(1.5) can0 123#R9", 17, "remote frame length"},
         BadLine{"(1.5) can0 123#001", 18, "odd number"},

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "drivers/can/dbc.h"
+#include "drivers/can/dbc_codec.h"
 #include "test_paths.h"
 
 namespace vcalib {
@@ -336,6 +337,15 @@ TEST(OpenDbc, ToyotaSpeedAndYawRate) {
   EXPECT_DOUBLE_EQ(yaw->offset, -125.0);
   EXPECT_EQ(yaw->unit, "deg/s");
   EXPECT_DOUBLE_EQ(dbc.messageByName("WHEEL_SPEEDS")->signal("WHEEL_SPEED_RL")->offset, -67.67);
+  // Decoding by hand: SPEED 47|16@0 is bytes 5 (MSB) and 6; YAW_RATE 1|10@0 is byte 0 bits 1..0
+  // then byte 1.
+  const uint8_t speed_frame[8] = {0, 0, 0, 0, 0, 0x0E, 0x10, 0};  // 3600 * 0.01 = 36 km/h
+  double v = 0;
+  ASSERT_TRUE(decodeSignal(*s, speed_frame, 8, &v, nullptr));
+  EXPECT_NEAR(v, 36.0, 1e-9);
+  const uint8_t yaw_frame[8] = {0x02, 0x00, 0, 0, 0, 0, 0, 0};  // raw 512
+  ASSERT_TRUE(decodeSignal(*yaw, yaw_frame, 8, &v, nullptr));
+  EXPECT_NEAR(v, 512 * 0.244 - 125.0, 1e-9);
 }
 
 }  // namespace
