@@ -62,13 +62,23 @@ void BM_FramePair(benchmark::State& state) {
   }
   size_t i = 0;
   int64_t ok = 0;
+  vcalib::PairDiagnostics diag;
+  double stage_ms[4] = {0, 0, 0, 0};
   for (auto _ : state) {
-    const vcalib::Calibration& c = cal->feed(d.frames[i], d.frames[i + 1], d.motion[i]);
+    const vcalib::Calibration& c =
+        cal->feed(d.frames[i], d.frames[i + 1], d.motion[i], kBaseline ? nullptr : &diag);
+    for (int k = 0; k < 4; ++k) stage_ms[k] += diag.stage_ms[k];
     benchmark::DoNotOptimize(c.R_VtoC.data());
     i = (i + 1) % d.motion.size();
     ok = c.measurements;
   }
   state.counters["accepted"] = static_cast<double>(ok);
+  if (!kBaseline) {  // wall-clock shares of the stages (the diagnostics' timers)
+    const char* names[4] = {"track_ms", "epipolar_ms", "rectify_disp_ms", "rotation_ms"};
+    for (int k = 0; k < 4; ++k)
+      state.counters[names[k]] =
+          benchmark::Counter(stage_ms[k], benchmark::Counter::kAvgIterations);
+  }
   std::string label;
   for (const auto& [reason, count] : cal->calibration().rejections)
     label += reason + "=" + std::to_string(count) + " ";
