@@ -8,7 +8,7 @@ camera:
   height: 480
   fps: 30
   sim:
-    duration_s: 40
+    duration_s: 30
     seed: 1
     realtime: false     # as fast as possible; true paces the simulator at 30 fps
 mounting:

@@ -1,0 +1,514 @@
+// Runtime: vcalibd's threads (capture, CAN, processing) around the Pipeline, publishing,
+// persistence, GPIO, signals and sd_notify.
+#include "daemon/runtime.h"
+
+#include <signal.h>
+#include <sys/resource.h>
+#include <systemd/sd-daemon.h>
+#include <time.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+#include "daemon/frame_queue.h"
+#include "daemon/pipeline.h"
+#include "daemon/session.h"
+#include "daemon/sim_drive.h"
+#include "daemon/state_store.h"
+#include "drivers/camera/v4l2_camera.h"
+#include "drivers/can/dbc.h"
+#include "drivers/can/socketcan.h"
+#include "drivers/log.h"
+#include "drivers/output/gpio_lines.h"
+#include "drivers/output/lcm_messages.h"
+#include "drivers/output/lcm_publisher.h"
+
+namespace vcalib {
+namespace {
+
+constexpr char kLog[] = "vcalibd";
+
+int64_t monotonicNs() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
+double cpuSeconds(clockid_t clock) {
+  timespec ts{};
+  clock_gettime(clock, &ts);
+  return static_cast<double>(ts.tv_sec) + static_cast<double>(ts.tv_nsec) * 1e-9;
+}
+
+// Vehicle samples handed from the CAN (or simulator) thread to the processing thread.
+class SampleInbox {
+ public:
+  void push(const VehicleSample& s) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    samples_.push_back(s);
+  }
+  std::vector<VehicleSample> take() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    std::vector<VehicleSample> out;
+    out.swap(samples_);
+    return out;
+  }
+
+ private:
+  std::mutex mutex_;
+  std::vector<VehicleSample> samples_;
+};
+
+struct Heartbeat {
+  std::atomic<int64_t> t_ns{0};
+  void beat() { t_ns = monotonicNs(); }
+};
+
+class Daemon {
+ public:
+  Daemon(const DaemonConfig& c, const RuntimeOptions& o) : config_(c), options_(o) {}
+  int run();
+
+ private:
+  int setUp();
+  void captureThread();
+  void canThread();
+  void processingThread();
+  void publish(int64_t now_ns);
+  void save();
+  std::string summary(const Calibration& c) const;
+  void printFinal();
+
+  DaemonConfig config_;
+  RuntimeOptions options_;
+  CameraModel camera_;
+  std::unique_ptr<Pipeline> pipeline_;
+  std::mutex pipeline_mutex_;
+  std::unique_ptr<StateStore> store_;
+  std::unique_ptr<LcmPublisher> lcm_;
+  std::unique_ptr<GpioOutputLine> gpio_calibrated_, gpio_alarm_;
+  std::unique_ptr<SimDrive> sim_;
+  std::unique_ptr<FrameSource> camera_source_;
+  std::unique_ptr<SocketCanBus> can_;
+  Dbc dbc_;
+  VehicleSignalDecoder decoder_;
+  FrameQueue queue_{4};
+  SampleInbox inbox_;
+  std::atomic<bool> stop_{false};
+  std::atomic<bool> capture_done_{false};
+  std::atomic<bool> processing_done_{false};
+  std::atomic<bool> status_changed_{false};
+  std::atomic<int> fatal_exit_{0};
+  Heartbeat hb_capture_, hb_can_, hb_processing_;
+  std::atomic<int64_t> newest_arrival_ns_{-1};  ///< monotonic arrival of the newest fed frame
+  std::atomic<int64_t> sim_frame_index_{0};
+  std::atomic<double> render_cpu_s_{0.0};
+  std::atomic<int64_t> can_frames_{0}, can_errors_{0}, newest_sample_mono_ns_{-1};
+  std::vector<double> latency_ms_;
+  // Publishing period state.
+  int64_t last_publish_ns_ = 0;
+  int64_t last_frames_ = 0;
+  double last_cpu_s_ = 0.0;
+  double last_process_ms_sum_ = 0.0;
+  int64_t last_pairs_used_ = 0;
+};
+
+int Daemon::setUp() {
+  std::string why;
+  if (!loadCameraModel(config_, &camera_, &why)) {
+    VCALIB_LOG_ERROR(kLog, "%s: %s", config_.source_file.c_str(), why.c_str());
+    return kExitConfig;
+  }
+  pipeline_ = makePipeline(config_, camera_, &why);
+  if (!pipeline_) {
+    VCALIB_LOG_ERROR(kLog, "%s: %s", config_.source_file.c_str(), why.c_str());
+    return kExitConfig;
+  }
+  if (!config_.state.directory.empty()) {
+    store_ = std::make_unique<StateStore>(config_.state.directory, config_.camera.name);
+    PersistedState s;
+    switch (store_->load(&s, &why)) {
+      case StateStore::LoadResult::kMissing:
+        VCALIB_LOG_NOTICE(kLog, "no state file %s: starting from the nominal mounting",
+                          store_->path().c_str());
+        break;
+      case StateStore::LoadResult::kSetAside:
+        VCALIB_LOG_WARN(kLog, "state file set aside: %s; starting from the nominal mounting",
+                        why.c_str());
+        break;
+      case StateStore::LoadResult::kLoaded:
+        if (pipeline_->restore(s, &why)) {
+          VCALIB_LOG_NOTICE(kLog, "restored %s: status %s, %lld measurements",
+                            store_->path().c_str(), toString(s.calibrator.status),
+                            static_cast<long long>(s.calibrator.measurements));
+        } else {
+          const std::string aside = store_->setAside();
+          VCALIB_LOG_WARN(kLog,
+                          "state file %s is incompatible (%s), renamed to %s; starting from "
+                          "the nominal mounting",
+                          store_->path().c_str(), why.c_str(), aside.c_str());
+        }
+        break;
+    }
+  }
+  lcm_ = std::make_unique<LcmPublisher>(config_.output.lcm_url, config_.output.extrinsics_channel,
+                                        config_.output.status_channel);
+  if (!lcm_->open(&why)) {
+    VCALIB_LOG_ERROR(kLog, "%s", why.c_str());
+    return 69;
+  }
+  auto openLine = [&](const GpioLineConfig& cfg, const char* role,
+                      std::unique_ptr<GpioOutputLine>* line) {
+    if (!cfg.enabled()) return 0;
+    *line = std::make_unique<GpioOutputLine>(cfg, role);
+    const int rc = (*line)->open(false, &why);
+    if (rc != 0) {
+      VCALIB_LOG_ERROR(kLog, "gpio.%s: %s", role, why.c_str());
+      return rc == -ENOENT ? kExitConfig : 69;
+    }
+    return 0;
+  };
+  if (int rc = openLine(config_.gpio.calibrated, "calibrated", &gpio_calibrated_)) return rc;
+  if (int rc = openLine(config_.gpio.drift_alarm, "drift_alarm", &gpio_alarm_)) return rc;
+
+  if (config_.camera.source == CameraConfig::Source::kSim) {
+    sim_ = std::make_unique<SimDrive>(config_.camera);
+    if (config_.vehicle.source == VehicleConfig::Source::kSim &&
+        !sim_->configureVehicle(config_.vehicle.signals, &why)) {
+      VCALIB_LOG_ERROR(kLog, "vehicle: %s", why.c_str());
+      return kExitConfig;
+    }
+  } else {
+    V4L2CameraOptions o;
+    o.device = config_.camera.device;
+    o.width = config_.camera.width;
+    o.height = config_.camera.height;
+    o.fps = config_.camera.fps;
+    o.formats = {config_.camera.format};
+    auto cam = std::make_unique<V4L2Camera>(o);
+    const int rc = cam->open();
+    if (rc != 0 && cam->state() != SourceState::kDisconnected) {
+      VCALIB_LOG_ERROR(kLog, "camera %s: %s", o.device.c_str(), cam->lastError().c_str());
+      return rc == -EINVAL ? kExitConfig : 74;
+    }
+    camera_source_ = std::move(cam);
+  }
+  if (config_.vehicle.source == VehicleConfig::Source::kCan) {
+    std::vector<DbcDiagnostic> diags;
+    if (!loadDbcFile(config_.vehicle.dbc_path, &dbc_, &diags)) {
+      VCALIB_LOG_ERROR(
+          kLog, "vehicle.dbc: %s",
+          diags.empty() ? config_.vehicle.dbc_path.c_str() : diags.front().toString().c_str());
+      return kExitConfig;
+    }
+    if (!decoder_.configure(dbc_, config_.vehicle.signals, &why)) {
+      VCALIB_LOG_ERROR(kLog, "vehicle: %s", why.c_str());
+      return kExitConfig;
+    }
+    SocketCanOptions o;
+    o.filter_ids = decoder_.kernelFilterIds();
+    can_ = std::make_unique<SocketCanBus>(config_.vehicle.interface, o);
+    if (can_->open() != 0)  // keeps reopening in read(); not fatal
+      VCALIB_LOG_WARN(kLog, "CAN %s: %s (retrying)", config_.vehicle.interface.c_str(),
+                      can_->lastError().c_str());
+  }
+  return 0;
+}
+
+void Daemon::captureThread() {
+  if (sim_) {
+    const int64_t period = sim_->framePeriodNs();
+    const int64_t start = monotonicNs();
+    int64_t prev_t = 0;
+    for (int64_t i = 0; i < sim_->frameCount() && !stop_; ++i) {
+      hb_capture_.beat();
+      const double cpu0 = cpuSeconds(CLOCK_THREAD_CPUTIME_ID);
+      Frame f = sim_->render(i);
+      render_cpu_s_ = render_cpu_s_ + (cpuSeconds(CLOCK_THREAD_CPUTIME_ID) - cpu0);
+      if (config_.vehicle.source == VehicleConfig::Source::kSim) {
+        const int64_t t0 = i == 0 ? f.t_ns - 1'000'000'000 : prev_t;
+        for (const VehicleSample& s : sim_->vehicleSamples(t0, f.t_ns + 1)) inbox_.push(s);
+        can_frames_ = static_cast<int64_t>(sim_->decoderStats().frames);
+        can_errors_ = static_cast<int64_t>(sim_->decoderStats().decode_errors);
+        newest_sample_mono_ns_ = monotonicNs();
+      }
+      prev_t = f.t_ns;
+      if (config_.camera.sim_realtime) {
+        const int64_t due = start + i * period;
+        const int64_t wait = due - monotonicNs();
+        if (wait > 0) std::this_thread::sleep_for(std::chrono::nanoseconds(wait));
+      } else {
+        // As fast as possible, but never drop: wait while processing is behind.
+        while (queue_.size() >= 2 && !stop_)
+          std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      }
+      sim_frame_index_ = i + 1;
+      queue_.push(std::move(f));
+    }
+  } else {
+    while (!stop_) {
+      hb_capture_.beat();
+      Frame f;
+      const int rc = camera_source_->read(&f, 100);
+      if (rc == 0) {
+        queue_.push(std::move(f));
+      } else if (rc != -EAGAIN) {
+        VCALIB_LOG_ERROR(kLog, "camera read failed: %d", rc);
+        fatal_exit_ = 74;
+        break;
+      }
+    }
+  }
+  capture_done_ = true;
+  queue_.close();
+}
+
+void Daemon::canThread() {
+  while (!stop_) {
+    hb_can_.beat();
+    CanFrame f;
+    const int rc = can_->read(&f, 100);
+    if (rc == 1) {
+      ++can_frames_;
+      if (auto s = decoder_.decode(f)) {
+        inbox_.push(*s);
+        newest_sample_mono_ns_ = monotonicNs();
+      }
+      can_errors_ = static_cast<int64_t>(decoder_.stats().decode_errors);
+    } else if (rc < 0) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+  }
+}
+
+void Daemon::processingThread() {
+  Frame f;
+  for (;;) {
+    hb_processing_.beat();
+    if (!queue_.pop(&f, std::chrono::milliseconds(100))) {
+      if (queue_.closed() && queue_.size() == 0) break;
+      continue;
+    }
+    const int64_t arrival = monotonicNs();
+    std::lock_guard<std::mutex> lock(pipeline_mutex_);
+    for (const VehicleSample& s : inbox_.take()) pipeline_->addVehicleSample(s);
+    const FrameResult& r = pipeline_->addFrame(f);
+    if (r.fed) newest_arrival_ns_ = arrival;
+    if (r.status_changed || r.drift_level_changed) status_changed_ = true;
+  }
+  processing_done_ = true;
+}
+
+std::string Daemon::summary(const Calibration& c) const {
+  char buf[256];
+  const auto& m = c.mount;
+  std::snprintf(buf, sizeof buf,
+                "%s %.0f%% yaw %.2f pitch %.2f roll %.2f deg, height %s, pairs used %lld, "
+                "drift %s",
+                toString(c.status), c.progress_pct, m.yaw_deg, m.pitch_deg, m.roll_deg,
+                c.height_m ? (std::to_string(*c.height_m).substr(0, 5) + " m").c_str() : "unknown",
+                static_cast<long long>(pipeline_->counters().frame_pairs_used),
+                toString(pipeline_->drift().level()));
+  return buf;
+}
+
+void Daemon::publish(int64_t now_ns) {
+  Calibration cal;
+  ExtrinsicsExtras extras;
+  HealthReport h;
+  {
+    std::lock_guard<std::mutex> lock(pipeline_mutex_);
+    cal = pipeline_->calibration();
+    extras = pipeline_->extras();
+    const PipelineCounters& n = pipeline_->counters();
+    const double dt_s = static_cast<double>(now_ns - last_publish_ns_) * 1e-9;
+    const double cpu = cpuSeconds(CLOCK_PROCESS_CPUTIME_ID);
+    h.frame_rate_hz = dt_s > 0 ? static_cast<double>(n.frames - last_frames_) / dt_s : 0.0;
+    h.cpu_time_s = cpu;
+    h.cpu_time_pct = dt_s > 0 ? 100.0 * (cpu - last_cpu_s_) / dt_s : 0.0;
+    const int64_t fed = n.frame_pairs_used - last_pairs_used_;
+    h.processing_ms = fed > 0 ? (n.process_ms_sum - last_process_ms_sum_) / fed : 0.0;
+    h.frames_received = n.frames;
+    int64_t rejected = 0;
+    for (int i = 1; i < kGateReasonCount; ++i) rejected += n.gate[i];
+    h.gated_fraction = n.frame_pairs > 0 ? static_cast<double>(rejected) / n.frame_pairs : 0.0;
+    last_frames_ = n.frames;
+    last_cpu_s_ = cpu;
+    last_process_ms_sum_ = n.process_ms_sum;
+    last_pairs_used_ = n.frame_pairs_used;
+    h.summary = summary(cal);
+  }
+  last_publish_ns_ = now_ns;
+  lcm_->publishExtrinsics(toExtrinsicsMessage(cal, extras));
+  h.t_ns = now_ns;
+  h.camera = config_.camera.name;
+  h.camera_state = sim_ ? (capture_done_ ? SourceState::kEndOfStream : SourceState::kStreaming)
+                        : camera_source_->state();
+  if (camera_source_) h.frames_dropped = camera_source_->stats().dropped;
+  h.frames_queue_dropped = queue_.dropped();
+  const int64_t newest = newest_sample_mono_ns_;
+  if (newest >= 0) h.can_age_ns = now_ns - newest;
+  h.vehicle_state = config_.vehicle.source == VehicleConfig::Source::kNone ? "none"
+                    : newest < 0                                           ? "down"
+                    : now_ns - newest > config_.gating.max_vehicle_gap_ns  ? "stale"
+                                                                           : "ok";
+  h.can_frames = can_frames_;
+  h.can_errors = can_errors_;
+  lcm_->publishStatus(toStatusMessage(h));
+  const int64_t arrival = newest_arrival_ns_.exchange(-1);
+  if (arrival >= 0) latency_ms_.push_back(static_cast<double>(now_ns - arrival) * 1e-6);
+  if (gpio_calibrated_) gpio_calibrated_->set(cal.status == CalibrationStatus::kCalibrated);
+  if (gpio_alarm_) gpio_alarm_->set(extras.drift_level == DriftLevel::kAlarm);
+  sd_notifyf(0, "STATUS=%s", h.summary.c_str());
+}
+
+void Daemon::save() {
+  if (!store_) return;
+  PersistedState s;
+  {
+    std::lock_guard<std::mutex> lock(pipeline_mutex_);
+    s = pipeline_->persistedState();
+  }
+  std::string why;
+  if (store_->save(s, &why) != 0) VCALIB_LOG_WARN(kLog, "state not saved: %s", why.c_str());
+}
+
+void Daemon::printFinal() {
+  std::lock_guard<std::mutex> lock(pipeline_mutex_);
+  const Calibration& c = pipeline_->calibration();
+  std::printf("\n=== vcalibd: final extrinsics of camera \"%s\" ===\n",
+              config_.camera.name.c_str());
+  std::printf("status            %s (%lld measurements, %lld of %lld frame pairs used)\n",
+              toString(c.status), static_cast<long long>(c.measurements),
+              static_cast<long long>(pipeline_->counters().frame_pairs_used),
+              static_cast<long long>(pipeline_->counters().frame_pairs));
+  std::printf("estimate          yaw %7.3f  pitch %7.3f  roll %7.3f deg   height %s m\n",
+              c.mount.yaw_deg, c.mount.pitch_deg, c.mount.roll_deg,
+              c.height_m ? std::to_string(*c.height_m).substr(0, 6).c_str() : "unknown");
+  std::printf("nominal (config)  yaw %7.3f  pitch %7.3f  roll %7.3f deg   height %.4f m\n",
+              config_.nominal.angles.yaw_deg, config_.nominal.angles.pitch_deg,
+              config_.nominal.angles.roll_deg, config_.nominal.height_m);
+  if (sim_) {
+    const sim::FrameTruth t = sim_->simulator().truth(std::max<int64_t>(0, sim_frame_index_ - 1));
+    std::printf("truth (simulator) yaw %7.3f  pitch %7.3f  roll %7.3f deg   height %.4f m\n",
+                t.mount.yaw_deg, t.mount.pitch_deg, t.mount.roll_deg, t.height_m);
+    std::printf("error             rotation %.3f deg (nominal was %.3f deg)",
+                rotationAngleDeg(c.R_VtoC, t.R_VtoC),
+                rotationAngleDeg(rotationFromMounting(config_.nominal.angles), t.R_VtoC));
+    if (c.height_m)
+      std::printf(", height %+.2f %%", 100.0 * (*c.height_m - t.height_m) / t.height_m);
+    std::printf("\n");
+  }
+  for (const auto& [reason, n] : pipeline_->gateRejections())
+    std::printf("gate rejections   %-24s %lld\n", reason.c_str(), static_cast<long long>(n));
+  std::fflush(stdout);
+}
+
+int Daemon::run() {
+  // Signals are taken synchronously by the main thread; every thread inherits the mask.
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGTERM);
+  sigaddset(&signals, SIGINT);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+
+  if (const int rc = setUp()) return rc;
+  std::vector<std::thread> threads;
+  threads.emplace_back([this] { captureThread(); });
+  threads.emplace_back([this] { processingThread(); });
+  if (can_) threads.emplace_back([this] { canThread(); });
+  sd_notify(0, "READY=1");
+  VCALIB_LOG_NOTICE(kLog, "camera %s running: %s, publishing on %s at %.1f Hz",
+                    config_.camera.name.c_str(), lcm_->url().c_str(),
+                    config_.output.extrinsics_channel.c_str(), config_.output.publish_rate_hz);
+
+  uint64_t watchdog_usec = 0;
+  const bool watchdog = sd_watchdog_enabled(0, &watchdog_usec) > 0;
+  const int64_t publish_period = static_cast<int64_t>(1e9 / config_.output.publish_rate_hz);
+  const int64_t save_period = static_cast<int64_t>(config_.state.save_interval_s * 1e9);
+  const int64_t t_start = monotonicNs();
+  last_publish_ns_ = t_start;
+  int64_t next_publish = t_start + publish_period, next_save = t_start + save_period;
+  int64_t next_progress = t_start + 1'000'000'000;
+  int exit_code = 0;
+  while (true) {
+    timespec timeout{0, 20'000'000};
+    const int sig = sigtimedwait(&signals, nullptr, &timeout);
+    if (sig == SIGTERM || sig == SIGINT) {
+      VCALIB_LOG_NOTICE(kLog, "%s: shutting down", sig == SIGTERM ? "SIGTERM" : "SIGINT");
+      sd_notify(0, "STOPPING=1");
+      break;
+    }
+    const int64_t now = monotonicNs();
+    if (fatal_exit_) {
+      exit_code = fatal_exit_;
+      break;
+    }
+    if (now >= next_publish || status_changed_.exchange(false)) {
+      publish(now);
+      if (now >= next_publish) next_publish += publish_period;
+      if (next_publish <= now) next_publish = now + publish_period;
+    }
+    if (store_ && now >= next_save) {
+      save();
+      next_save = now + save_period;
+    }
+    if (watchdog) {
+      const int64_t limit = static_cast<int64_t>(watchdog_usec) * 1000 / 2;
+      bool alive = now - hb_processing_.t_ns < limit &&
+                   (capture_done_ || now - hb_capture_.t_ns < limit) &&
+                   (!can_ || now - hb_can_.t_ns < limit);
+      if (alive) sd_notify(0, "WATCHDOG=1");
+    }
+    if (options_.print_progress && now >= next_progress) {
+      next_progress += 1'000'000'000;
+      std::lock_guard<std::mutex> lock(pipeline_mutex_);
+      const int64_t done = sim_frame_index_;
+      if (sim_)
+        std::printf("[%5.1f%%] t=%6.2fs  %s\n", 100.0 * done / sim_->frameCount(),
+                    static_cast<double>(pipeline_->calibration().t_ns) * 1e-9,
+                    summary(pipeline_->calibration()).c_str());
+      else
+        std::printf("%s\n", summary(pipeline_->calibration()).c_str());
+      std::fflush(stdout);
+    }
+    if (processing_done_) break;  // end of a simulated drive
+  }
+  stop_ = true;
+  queue_.close();
+  for (auto& t : threads) t.join();
+  publish(monotonicNs());
+  save();
+  if (gpio_calibrated_) gpio_calibrated_->close();
+  if (gpio_alarm_) gpio_alarm_->close();
+  lcm_->close();
+  rusage ru{};
+  getrusage(RUSAGE_SELF, &ru);
+  std::sort(latency_ms_.begin(), latency_ms_.end());
+  const double wall_s = static_cast<double>(monotonicNs() - t_start) * 1e-9;
+  const double cpu_s = cpuSeconds(CLOCK_PROCESS_CPUTIME_ID);
+  VCALIB_LOG_NOTICE(kLog,
+                    "run: %.1f s wall, CPU %.1f s (%.0f%% of one core; simulator rendering %.1f s "
+                    "of it), peak RSS %ld MiB, frame->publish latency median %.0f ms, queue "
+                    "drops %lld",
+                    wall_s, cpu_s, 100.0 * cpu_s / std::max(wall_s, 1e-9), render_cpu_s_.load(),
+                    ru.ru_maxrss / 1024,
+                    latency_ms_.empty() ? -1.0 : latency_ms_[latency_ms_.size() / 2],
+                    static_cast<long long>(queue_.dropped()));
+  if (options_.print_progress) printFinal();
+  return exit_code;
+}
+
+}  // namespace
+
+int runDaemon(const DaemonConfig& config, const RuntimeOptions& options) {
+  Daemon d(config, options);
+  return d.run();
+}
+
+}  // namespace vcalib
