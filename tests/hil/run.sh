@@ -25,7 +25,11 @@ echo "$mods" > "$work/initramfs/modules.list"
 echo "$work" > "$work/initramfs/workdir"
 cp "$here/init.sh" "$work/initramfs/init" && chmod +x "$work/initramfs/init"
 (cd "$work/initramfs" && find . | cpio -o -H newc --quiet | gzip -1 > "$work/initramfs.cpio.gz")
-cp "$here/guest.sh" "$work/guest.sh"
+cp "$here/guest.sh" "$here/checks.sh" "$work/"
+# The drive the guest plays: frames for the vivid output node, its CAN log, DBC and intrinsics.
+mkdir -p "$work/drive"
+"$build/bin/vcalib" sim-export --out "$work/drive" ${VCALIB_HIL_DRIVE_ARGS:---duration 60 --step-at 40 --step-pitch 1.0} \
+  || { echo "hil: vcalib sim-export failed"; exit 1; }
 cat > "$work/env.sh" <<ENV
 VCALIB_TOP=$top
 VCALIB_BUILD=$build
