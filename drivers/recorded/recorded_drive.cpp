@@ -122,6 +122,9 @@ bool openRecordedDrive(const std::string& path, const RecordedDriveOptions& opti
     if (options.motion_csv_path.empty() && isFile(root / "motion.csv") &&
         !readMotionCsv((root / "motion.csv").string(), &d.vehicle, why))
       return false;
+    if (isFile(root / "truth.csv") &&
+        !readTruthCsv((root / "truth.csv").string(), &d.mount_truth, why))
+      return false;
     if (isFile(root / "can.log")) d.can_log_path = (root / "can.log").string();
     if (isFile(root / "vehicle.dbc")) d.dbc_path = (root / "vehicle.dbc").string();
     d.description = "image folder " + path;

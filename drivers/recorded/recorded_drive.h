@@ -10,6 +10,7 @@
 #include <Eigen/Core>
 
 #include "drivers/camera/frame_source.h"
+#include "drivers/recorded/truth_csv.h"
 #include "estimator/camera_model.h"
 #include "estimator/types.h"
 
@@ -24,13 +25,14 @@ struct PoseSample {
 
 /// A recorded drive opened for replay. Every part but `frames` may be absent.
 struct RecordedDrive {
-  std::unique_ptr<FrameSource> frames;  ///< opened frame source
-  std::optional<CameraModel> camera;    ///< intrinsics, checked against the image size
-  std::vector<VehicleSample> vehicle;   ///< vehicle motion (empty: none recorded)
-  std::vector<PoseSample> poses;        ///< ground-truth camera poses (empty: none)
-  std::string can_log_path;             ///< candump log next to the frames ("" if none)
-  std::string dbc_path;                 ///< DBC for that log ("" if none)
-  std::string description;              ///< e.g. "KITTI odometry sequence /data/00"
+  std::unique_ptr<FrameSource> frames;           ///< opened frame source
+  std::optional<CameraModel> camera;             ///< intrinsics, checked against the image size
+  std::vector<VehicleSample> vehicle;            ///< vehicle motion (empty: none recorded)
+  std::vector<PoseSample> poses;                 ///< ground-truth camera poses (empty: none)
+  std::vector<MountingTruthSample> mount_truth;  ///< true mounting per frame (empty: none)
+  std::string can_log_path;                      ///< candump log next to the frames ("" if none)
+  std::string dbc_path;                          ///< DBC for that log ("" if none)
+  std::string description;                       ///< e.g. "KITTI odometry sequence /data/00"
 };
 
 /// Options of openRecordedDrive; the frame-source options apply to every layout.
@@ -50,7 +52,8 @@ struct RecordedDriveOptions {
 /// - a folder with oxts/ or image_0X/data/: a KITTI raw drive (loadKittiRaw);
 /// - a folder with calib.txt and image_0X/ (or image_l/, image_r/): a KITTI odometry sequence;
 /// - else an image folder (ImageFolderSource): DIR/ or DIR/frames/, with DIR/intrinsics.yaml,
-///   DIR/motion.csv, DIR/can.log and DIR/vehicle.dbc used when present (simulator drives).
+///   DIR/motion.csv, DIR/truth.csv, DIR/can.log and DIR/vehicle.dbc used when present
+///   (simulator drives).
 /// False with *why naming the file and the problem; *drive is then unchanged.
 bool openRecordedDrive(const std::string& path, const RecordedDriveOptions& options,
                        RecordedDrive* drive, std::string* why);

@@ -70,6 +70,17 @@ TEST(SimDrive, WrittenDriveReadsBackExactly) {
     EXPECT_NEAR(drive.vehicle[i].speed_m_s, samples[i].speed_m_s, 1e-6) << i;
     EXPECT_NEAR(drive.vehicle[i].yaw_rate_rad_s, samples[i].yaw_rate_rad_s, 1e-9) << i;
   }
+  // AND the truth is the simulator's, per frame
+  ASSERT_EQ(static_cast<int64_t>(drive.mount_truth.size()), simulator.frameCount());
+  for (int64_t i = 0; i < simulator.frameCount(); ++i) {
+    const sim::FrameTruth t = simulator.truth(i);
+    const MountingTruthSample& r = drive.mount_truth[static_cast<size_t>(i)];
+    EXPECT_EQ(r.t_ns, t.t_ns + epoch_ns);
+    EXPECT_NEAR(r.mount.pitch_deg, t.mount.pitch_deg, 1e-9);
+    EXPECT_NEAR(r.mount.yaw_deg, t.mount.yaw_deg, 1e-9);
+    EXPECT_NEAR(r.height_m, t.height_m, 1e-6);
+    EXPECT_NEAR(r.speed_m_s, t.speed_m_s, 1e-9);
+  }
   EXPECT_EQ(drive.can_log_path, dir + "/can.log");
   EXPECT_EQ(drive.dbc_path, dir + "/vehicle.dbc");
 }
