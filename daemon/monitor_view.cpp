@@ -358,7 +358,7 @@ nlohmann::json toJson(const extrinsics_t& m) {
   j["yaw_deg"] = number(m.yaw_deg);
   j["pitch_deg"] = number(m.pitch_deg);
   j["roll_deg"] = number(m.roll_deg);
-  j["height_valid"] = m.height_valid;
+  j["height_valid"] = m.height_valid != 0;
   j["height_m"] = m.height_valid ? number(m.height_m) : nlohmann::json(nullptr);
   j["t_c"] = numbers(m.t_c);
   j["spread_deg"] = numbers(m.spread_deg);

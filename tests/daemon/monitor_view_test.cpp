@@ -276,6 +276,7 @@ TEST(Json, ExtrinsicsFieldsNullsAndRejections) {
   EXPECT_EQ(j["status_name"], "calibrated");
   EXPECT_DOUBLE_EQ(j["yaw_deg"].get<double>(), 1.25);
   EXPECT_DOUBLE_EQ(j["height_m"].get<double>(), 1.402);
+  EXPECT_EQ(j["height_valid"], true);  // a JSON boolean, not LCM's int8
   ASSERT_EQ(j["R_VtoC"].size(), 9u);
   EXPECT_DOUBLE_EQ(j["R_VtoC"][4].get<double>(), 1.0);
   EXPECT_DOUBLE_EQ(j["t_c"][2].get<double>(), -1.0);
