@@ -18,6 +18,7 @@ bool TrackerOptions::isValid(std::string* why) const {
   if (grid_cols < 1 || grid_rows < 1) return fail("tracker.grid_cols, grid_rows must be >= 1");
   if (fast_threshold < 1 || fast_threshold > 255) return fail("tracker.fast_threshold in [1, 255]");
   if (border_px < 0) return fail("tracker.border_px must be >= 0");
+  if (detect_level < 0 || detect_level > 2) return fail("tracker.detect_level in [0, 2]");
   if (win_size_px < 5 || win_size_px % 2 == 0) return fail("tracker.win_size_px: odd, >= 5");
   if (pyramid_levels < 0 || pyramid_levels > 6) return fail("tracker.pyramid_levels in [0, 6]");
   if (max_iterations < 1) return fail("tracker.max_iterations must be >= 1");
@@ -71,8 +72,13 @@ const std::vector<cv::Mat>& FeatureTracker::pyramid(const Frame& f, std::vector<
 
 Tracks FeatureTracker::track(const Frame& prev, const Frame& cur, const FlowPrediction& predict) {
   Tracks out;
-  const std::vector<cv::Point2f> p0 = detectCorners(prev.gray, options_);
   const std::vector<cv::Mat>& pyr_prev = pyramid(prev, &pyr_tmp_);
+  // Corners on a coarser pyramid level (FAST cost / 4 per level); KLT refines them at full
+  // resolution. With derivatives the pyramid interleaves images and derivatives.
+  const int level = std::min(options_.detect_level, options_.pyramid_levels);
+  const size_t step = pyr_prev.size() > static_cast<size_t>(options_.pyramid_levels + 1) ? 2 : 1;
+  std::vector<cv::Point2f> p0 = detectCorners(pyr_prev[level * step], options_);
+  for (cv::Point2f& p : p0) p *= static_cast<float>(1 << level);
   cv::buildOpticalFlowPyramid(cur.gray, pyr_cur_,
                               cv::Size(options_.win_size_px, options_.win_size_px),
                               options_.pyramid_levels, true);

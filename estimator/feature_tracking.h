@@ -19,6 +19,7 @@ struct TrackerOptions {
   int grid_cols = 16;               ///< corners are spread over grid_cols x grid_rows cells;
   int grid_rows = 12;               ///< the strongest FAST response of each cell is kept
   int fast_threshold = 12;          ///< FAST intensity threshold, grey levels
+  int detect_level = 1;             ///< pyramid level the corners are detected on (0: full size)
   int border_px = 8;                ///< corners this close to the image border are ignored
   int win_size_px = 13;             ///< KLT window (odd), px
   int pyramid_levels = 3;           ///< KLT pyramid levels above the base
