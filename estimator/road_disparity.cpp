@@ -156,12 +156,12 @@ std::vector<RoadMatch> matchRoadFeatures(const cv::Mat& prev, const cv::Mat& cur
     }
     // 2. Search range around the prediction (eq. 18).
     int lo, hi;
-    if (prediction) {
-      const double dp = prediction->a * y + prediction->b;
+    const double dp = prediction ? prediction->a * y + prediction->b : 0.0;
+    if (prediction && std::isfinite(dp) && std::abs(dp) < W) {
       const double margin = o.search_margin_frac * std::abs(dp) + o.search_margin_px;
-      lo = static_cast<int>(std::floor(dp - margin));
-      hi = static_cast<int>(std::ceil(dp + margin));
-    } else {
+      lo = static_cast<int>(std::floor(std::max(dp - margin, -1.0 * W)));
+      hi = static_cast<int>(std::ceil(std::min(dp + margin, 1.0 * W)));
+    } else {  // no (usable) prediction: the whole forward range
       lo = -max_abs_d;
       hi = 1 + static_cast<int>(std::ceil(o.search_margin_px));
     }

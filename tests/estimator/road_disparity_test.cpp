@@ -86,6 +86,23 @@ TEST(RoadDisparity, WrongDirectionAndStaticAreRejected) {
   EXPECT_GT(st.wrong_direction, 20);
 }
 
+// GIVEN a non-finite or absurd prediction WHEN matched THEN the full range is searched instead
+// (no undefined conversions, same result as without a prediction).
+TEST(RoadDisparity, UnusablePredictionFallsBackToFullRange) {
+  const Texture tex(34);
+  const cv::Mat I1 = render(tex, 320, 120, 0, 0, 1.0, 8),
+                I2 = render(tex, 320, 120, 0, -12.4, 1.0, 9);
+  const cv::Mat valid(120, 320, CV_8UC1, cv::Scalar(255));
+  for (const DisparityPrediction p :
+       {DisparityPrediction{std::nan(""), 0}, DisparityPrediction{0, -1e12}}) {
+    const auto m = matchRoadFeatures(I1, I2, valid, p, DisparityOptions{}, nullptr);
+    ASSERT_GT(m.size(), 50u);
+    int good = 0;
+    for (const RoadMatch& r : m) good += std::abs(r.d + 12.4) < 0.3;
+    EXPECT_GT(good, 0.9 * m.size());
+  }
+}
+
 // GIVEN a textureless image WHEN matched THEN nothing is returned.
 TEST(RoadDisparity, TexturelessImageGivesNoFeatures) {
   const cv::Mat flat(120, 320, CV_8UC1, cv::Scalar(90)), valid(120, 320, CV_8UC1, cv::Scalar(255));
