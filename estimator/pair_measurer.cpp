@@ -37,6 +37,10 @@ struct PairMeasurer::Impl {
   uint64_t rect_last_seq = 0;
   int rect_last_version = -1;
 
+  PairMeasurement measure(const Frame& prev, const Frame& cur, const PairMotion& motion,
+                          const Eigen::Matrix3d& R_prior_VtoC, double height_prior_m,
+                          PairDiagnostics* diag);
+
   void rectifyCached(const Frame& f, cv::Mat* dst) {
     if (f.t_ns == rect_last_t_ns && f.sequence == rect_last_seq &&
         rect_last_version == rectifier.version() && !rect_last.empty()) {
@@ -61,7 +65,25 @@ double msSince(int64_t t0) {
 PairMeasurement PairMeasurer::measure(const Frame& prev, const Frame& cur, const PairMotion& motion,
                                       const Eigen::Matrix3d& R_prior_VtoC, double height_prior_m,
                                       PairDiagnostics* diag) {
-  Impl& im = *impl_;
+  try {
+    return impl_->measure(prev, cur, motion, R_prior_VtoC, height_prior_m, diag);
+  } catch (const cv::Exception&) {  // OpenCV reports bad input by exception: not across layers
+    impl_->rect_last.release();
+    PairMeasurement out;
+    out.rejection = "opencv_error";
+    if (diag) {
+      diag->measurement_ok = false;
+      diag->rejection = out.rejection;
+    }
+    return out;
+  }
+}
+
+PairMeasurement PairMeasurer::Impl::measure(const Frame& prev, const Frame& cur,
+                                            const PairMotion& motion,
+                                            const Eigen::Matrix3d& R_prior_VtoC,
+                                            double height_prior_m, PairDiagnostics* diag) {
+  Impl& im = *this;
   const CameraModel& cam = im.camera;
   const MeasurerOptions& o = im.options;
   PairMeasurement out;
