@@ -39,7 +39,7 @@ output:
   lcm_url: "udpm://239.255.76.67:7667?ttl=0"   # needs: ip route add 239.0.0.0/8 dev <iface>
   publish_rate_hz: 4
 state:
-  directory: /var/lib/vcalib
+  directory: /var/lib/vcalib/front   # = StateDirectory of vcalibd@front (the only writable place)
   save_interval_s: 30
 gpio:
   calibrated: {chip: gpiochip0, line: CAM_FRONT_OK}

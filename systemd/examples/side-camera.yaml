@@ -30,7 +30,7 @@ drift:
 output:
   lcm_url: "udpm://239.255.76.67:7667?ttl=0"
 state:
-  directory: /var/lib/vcalib
+  directory: /var/lib/vcalib/left    # = StateDirectory of vcalibd@left (the only writable place)
 gpio:
   drift_alarm: {chip: gpiochip0, line: 22}
 log_level: info
