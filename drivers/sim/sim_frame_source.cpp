@@ -49,7 +49,7 @@ int SimFrameSource::read(Frame* frame, int timeout_ms) {
     const auto due = opened_at_ + std::chrono::nanoseconds(
                                       std::llround(next_ * 1e9 / simulator_->scenario().fps));
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeout_ms);
-    if (due > deadline) {
+    if (timeout_ms >= 0 && due > deadline) {
       std::this_thread::sleep_until(deadline);
       return -EAGAIN;
     }

@@ -22,7 +22,8 @@ class SimFrameSource : public FrameSource {
   /// 0, or -EINVAL when the simulator's scenario is invalid.
   int open() override;
   void close() override;
-  /// 0 with the next frame; -EAGAIN while a realtime frame is not due within timeout_ms;
+  /// 0 with the next frame; -EAGAIN while a realtime frame is not due within timeout_ms (< 0:
+  /// wait as long as needed);
   /// -ENODATA after the last frame; -EBADF when not open.
   int read(Frame* frame, int timeout_ms) override;
   SourceState state() const override { return state_; }
