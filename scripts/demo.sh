@@ -3,6 +3,6 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
-cmake -S . -B build -G Ninja -DVCALIB_BUILD_TESTS=OFF -DVCALIB_BUILD_BENCHMARKS=OFF > /dev/null
+cmake -S . -B build -G Ninja > /dev/null
 cmake --build build -j"$(nproc)" --target vcalibd
-exec build/bin/vcalibd --config systemd/examples/sim-demo.yaml "$@"
+exec build/bin/vcalibd --config systemd/examples/sim-demo.yaml --progress "$@"
