@@ -91,7 +91,8 @@ bool parseCandumpLine(std::string_view line, CanFrame* frame, std::string* iface
   }
   frame->id = id;
   if (i >= line.size() || line[i] != '#') return fail(why, i, "expected '#' after the id");
-  if (frame->error && i + 1 < line.size() && (line[i + 1] == '#' || line[i + 1] == 'R'))
+  if (frame->error && i + 1 < line.size() &&
+      (line[i + 1] == '#' || line[i + 1] == 'R' || line[i + 1] == 'r'))
     return fail(why, i + 1, "an error frame is neither CAN FD nor remote");
   ++i;
   size_t max_len = 8;

@@ -135,6 +135,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadLine{"(1.5) can0 123 00", 15, "expected '#'"},
         BadLine{"(1.5) can0 20000040##0", 21, "neither CAN FD nor remote"},
         BadLine{"(1.5) can0 20000040#R", 21, "neither CAN FD nor remote"},
+        BadLine{"(1.5) can0 20000040#r0", 21, "neither CAN FD nor remote"},
         BadLine{"(1.5) can0 123##", 17, "flags digit"},
         BadLine{"(1.5) can0 123#R9", 17, "remote frame length"},
         BadLine{"(1.5) can0 123#001", 18, "odd number"},
