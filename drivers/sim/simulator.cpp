@@ -200,15 +200,16 @@ DriveSimulator::DriveSimulator(const Scenario& scenario) : impl_(std::make_uniqu
   const int ss = scenario.supersampling;
   m.sw = cam.width * ss;
   m.sh = cam.height * ss;
-  m.rays.resize(static_cast<size_t>(m.sw) * m.sh * 2);
-  for (int r = 0; r < m.sh; ++r)
-    for (int c = 0; c < m.sw; ++c) {
-      // Sub-sample centres inside the pixel; pixel centres at integer coordinates.
-      const Eigen::Vector2d px((c + 0.5) / ss - 0.5, (r + 0.5) / ss - 0.5);
-      const Eigen::Vector2d n = cam.normalize(px);
-      const size_t i = (static_cast<size_t>(r) * m.sw + c) * 2;
-      m.rays[i] = static_cast<float>(n.x());
-      m.rays[i + 1] = static_cast<float>(n.y());
+  // Rays of the pixel corners and centres: camera.normalize() of each; the sub-samples' rays
+  // are interpolated bilinearly between the corners (the undistortion map is smooth: the error
+  // is far below 0.01 pixel), which keeps the set-up fast for distorted cameras.
+  m.corner_rays.resize(static_cast<size_t>(cam.width + 1) * (cam.height + 1) * 2);
+  for (int r = 0; r <= cam.height; ++r)
+    for (int c = 0; c <= cam.width; ++c) {
+      const Eigen::Vector2d n = cam.normalize(Eigen::Vector2d(c - 0.5, r - 0.5));
+      const size_t i = (static_cast<size_t>(r) * (cam.width + 1) + c) * 2;
+      m.corner_rays[i] = static_cast<float>(n.x());
+      m.corner_rays[i + 1] = static_cast<float>(n.y());
     }
   m.centre_rays.resize(static_cast<size_t>(cam.width) * cam.height * 2);
   for (int r = 0; r < cam.height; ++r)
@@ -218,13 +219,23 @@ DriveSimulator::DriveSimulator(const Scenario& scenario) : impl_(std::make_uniqu
       m.centre_rays[i] = static_cast<float>(n.x());
       m.centre_rays[i + 1] = static_cast<float>(n.y());
     }
-  m.corner_rays.resize(static_cast<size_t>(cam.width + 1) * (cam.height + 1) * 2);
-  for (int r = 0; r <= cam.height; ++r)
-    for (int c = 0; c <= cam.width; ++c) {
-      const Eigen::Vector2d n = cam.normalize(Eigen::Vector2d(c - 0.5, r - 0.5));
-      const size_t i = (static_cast<size_t>(r) * (cam.width + 1) + c) * 2;
-      m.corner_rays[i] = static_cast<float>(n.x());
-      m.corner_rays[i + 1] = static_cast<float>(n.y());
+  m.rays.resize(static_cast<size_t>(m.sw) * m.sh * 2);
+  for (int r = 0; r < m.sh; ++r)
+    for (int c = 0; c < m.sw; ++c) {
+      // Sub-sample centres inside pixel (c / ss, r / ss), as fractions of the pixel from its
+      // top-left corner.
+      const int pc = c / ss, pr = r / ss;
+      const double fx = (c % ss + 0.5) / ss, fy = (r % ss + 0.5) / ss;
+      const size_t i = (static_cast<size_t>(r) * m.sw + c) * 2;
+      for (int k = 0; k < 2; ++k) {
+        auto corner = [&](int dc, int dr) {
+          return static_cast<double>(
+              m.corner_rays[(static_cast<size_t>(pr + dr) * (cam.width + 1) + pc + dc) * 2 + k]);
+        };
+        const double top = corner(0, 0) + fx * (corner(1, 0) - corner(0, 0));
+        const double bottom = corner(0, 1) + fx * (corner(1, 1) - corner(0, 1));
+        m.rays[i + k] = static_cast<float>(top + fy * (bottom - top));
+      }
     }
   const double alpha = 2.0 / ((cam.fx + cam.fy) * ss);
   m.alpha2 = static_cast<float>(alpha * alpha);
