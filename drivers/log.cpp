@@ -52,7 +52,11 @@ void logf(LogLevel level, std::string_view prefix, const char* fmt, ...) {
   int prefixes = g_prefixes.load();
   if (prefixes < 0) prefixes = isatty(STDERR_FILENO) ? 0 : 1;
   std::string line;
-  if (prefixes) line += "<" + std::to_string(static_cast<int>(level)) + ">";
+  if (prefixes) {
+    char tag[8];
+    std::snprintf(tag, sizeof tag, "<%d>", static_cast<int>(level));
+    line = tag;
+  }
   if (!prefix.empty()) {
     line.append(prefix);
     line += ": ";
