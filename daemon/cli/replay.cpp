@@ -1,237 +1,17 @@
-// vcalib replay: runs the daemon's pipeline on a recorded (or simulated) drive, deterministically.
-#include <unistd.h>
-
-#include <chrono>
+// vcalib replay: command-line front end of runReplay (daemon/replay.h).
 #include <cstdio>
-#include <filesystem>
-#include <fstream>
 #include <memory>
-#include <optional>
-
-#include <opencv2/imgcodecs.hpp>
+#include <string>
 
 #include "daemon/cli/commands.h"
-#include "daemon/config.h"
-#include "daemon/result_json.h"
-#include "daemon/session.h"
-#include "daemon/sim_drive.h"
-#include "daemon/viz.h"
-#include "drivers/can/candump_log.h"
-#include "drivers/can/dbc.h"
-#include "drivers/can/vehicle_signals.h"
-#include "drivers/log.h"
-#include "drivers/output/lcm_messages.h"
-#include "drivers/output/lcm_publisher.h"
-#include "drivers/recorded/image_folder_source.h"
-#include "drivers/recorded/motion_csv.h"
-#include "drivers/recorded/video_file_source.h"
+#include "daemon/replay.h"
 
 namespace vcalib::cli {
-namespace {
-
-constexpr char kLog[] = "replay";
-
-struct ReplayArgs {
-  std::string config, frames_dir, video, kitti, can_log, motion_csv, output, lcm_log, viz_dir;
-  std::string method;
-};
-
-[[noreturn]] void failWith(int code, const std::string& msg) {
-  std::fprintf(stderr, "vcalib replay: %s\n", msg.c_str());
-  throw CLI::RuntimeError(code);
-}
-
-// Vehicle samples of the recording, sorted by time; empty when the drive has none.
-std::vector<VehicleSample> loadVehicle(const ReplayArgs& a, const DaemonConfig& c) {
-  std::vector<VehicleSample> samples;
-  std::string why;
-  if (!a.motion_csv.empty()) {
-    if (!recorded::readMotionCsv(a.motion_csv, &samples, &why)) failWith(65, why);
-  } else if (!a.can_log.empty()) {
-    if (c.vehicle.dbc_path.empty()) failWith(kExitConfig, "--can-log needs vehicle.dbc");
-    Dbc dbc;
-    std::vector<DbcDiagnostic> diags;
-    if (!loadDbcFile(c.vehicle.dbc_path, &dbc, &diags))
-      failWith(kExitConfig, diags.empty() ? c.vehicle.dbc_path : diags.front().toString());
-    VehicleSignalDecoder decoder;
-    if (!decoder.configure(dbc, c.vehicle.signals, &why)) failWith(kExitConfig, "vehicle: " + why);
-    CandumpReader reader(a.can_log);
-    if (!reader.open(&why)) failWith(66, why);
-    CanFrame f;
-    std::string iface;
-    for (;;) {
-      const auto r = reader.next(&f, &iface, &why);
-      if (r == CandumpReader::Result::kEnd) break;
-      if (r == CandumpReader::Result::kError) {
-        VCALIB_LOG_WARN(kLog, "%s (skipped)", why.c_str());
-        continue;
-      }
-      if (auto s = decoder.decode(f)) samples.push_back(*s);
-    }
-  }
-  std::stable_sort(samples.begin(), samples.end(),
-                   [](const VehicleSample& x, const VehicleSample& y) { return x.t_ns < y.t_ns; });
-  return samples;
-}
-
-// Shows "frames done / total, rate" on a terminal; silent otherwise.
-class Progress {
- public:
-  explicit Progress(std::optional<int64_t> total) : total_(total), tty_(isatty(STDERR_FILENO)) {}
-  void update(int64_t done, double rate, const char* status, bool final = false) {
-    if (!tty_) return;
-    const auto now = std::chrono::steady_clock::now();
-    if (!final && now - last_ < std::chrono::milliseconds(200)) return;
-    last_ = now;
-    if (total_ && *total_ > 0) {
-      const int width = 30;
-      const int filled = static_cast<int>(width * static_cast<double>(done) / *total_);
-      std::fprintf(stderr, "\r[%-*s] %lld/%lld frames  %.1f fps  %s   ", width,
-                   std::string(std::min(filled, width), '#').c_str(), static_cast<long long>(done),
-                   static_cast<long long>(*total_), rate, status);
-    } else {
-      std::fprintf(stderr, "\r%lld frames  %.1f fps  %s   ", static_cast<long long>(done), rate,
-                   status);
-    }
-    if (final) std::fprintf(stderr, "\n");
-  }
-
- private:
-  std::optional<int64_t> total_;
-  bool tty_;
-  std::chrono::steady_clock::time_point last_{};
-};
-
-void runReplay(ReplayArgs a) {
-  DaemonConfig config;
-  std::string why;
-  if (!loadConfigFile(a.config, &config, &why)) failWith(kExitConfig, why);
-  if (!a.method.empty()) config.method = a.method;
-
-  // Frames: a recording, or the configured simulator.
-  std::unique_ptr<FrameSource> source;
-  std::unique_ptr<SimDrive> sim;
-  const int inputs = !a.frames_dir.empty() + !a.video.empty() + !a.kitti.empty();
-  if (inputs > 1) failWith(64, "give at most one of --frames, --video, --kitti");
-  if (!a.kitti.empty()) failWith(64, "--kitti is not supported yet: use --frames and --motion-csv");
-  if (!a.frames_dir.empty()) {
-    recorded::ImageFolderOptions o;
-    o.fixed_fps = config.camera.fps;
-    auto s = std::make_unique<recorded::ImageFolderSource>(a.frames_dir, o);
-    if (s->open() != 0) failWith(66, s->lastError());
-    source = std::move(s);
-  } else if (!a.video.empty()) {
-    auto s = std::make_unique<recorded::VideoFileSource>(a.video);
-    if (s->open() != 0) failWith(66, "cannot open video " + a.video);
-    source = std::move(s);
-  } else if (config.camera.source == CameraConfig::Source::kSim) {
-    sim = std::make_unique<SimDrive>(config.camera);
-  } else {
-    failWith(64, "no recording given (--frames, --video) and camera.source is not sim:");
-  }
-
-  std::vector<VehicleSample> vehicle;
-  if (sim && a.motion_csv.empty() && a.can_log.empty()) {
-    if (config.vehicle.source == VehicleConfig::Source::kSim &&
-        !sim->configureVehicle(config.vehicle.signals, &why))
-      failWith(kExitConfig, "vehicle: " + why);
-  } else {
-    vehicle = loadVehicle(a, config);
-  }
-  const bool sim_vehicle =
-      sim && vehicle.empty() && config.vehicle.source == VehicleConfig::Source::kSim;
-  if (vehicle.empty() && !sim_vehicle) {
-    config.gating.require_vehicle = false;
-    VCALIB_LOG_NOTICE(kLog, "no vehicle data: image-only calibration, height unknown");
-  }
-
-  CameraModel camera;
-  if (!loadCameraModel(config, &camera, &why)) failWith(kExitConfig, why);
-  std::unique_ptr<Pipeline> pipeline = makePipeline(config, camera, &why);
-  if (!pipeline) failWith(kExitConfig, why);
-
-  std::unique_ptr<LcmPublisher> lcm;
-  if (!a.lcm_log.empty()) {
-    lcm = std::make_unique<LcmPublisher>("file://" + a.lcm_log + "?mode=w",
-                                         config.output.extrinsics_channel,
-                                         config.output.status_channel);
-    if (!lcm->open(&why)) failWith(73, why);
-  }
-  if (!a.viz_dir.empty()) std::filesystem::create_directories(a.viz_dir);
-
-  const std::optional<int64_t> total =
-      sim ? std::optional<int64_t>(sim->frameCount()) : source->frameCount();
-  Progress progress(total);
-  std::vector<TimelineEntry> timeline;
-  const int64_t publish_period_ns = static_cast<int64_t>(1e9 / config.output.publish_rate_hz);
-  int64_t next_publish_ns = -1;
-  size_t next_sample = 0;
-  int64_t prev_frame_t = 0;
-  int viz_count = 0;
-  const auto wall0 = std::chrono::steady_clock::now();
-  for (int64_t i = 0;; ++i) {
-    Frame frame;
-    if (sim) {
-      if (i >= sim->frameCount()) break;
-      frame = sim->render(i);
-      if (sim_vehicle) {
-        // Vehicle data up to this frame (and 1 s before the first, as a car on the move has).
-        const int64_t t0 = i == 0 ? frame.t_ns - 1'000'000'000 : prev_frame_t;
-        for (const VehicleSample& s : sim->vehicleSamples(t0, frame.t_ns + 1))
-          pipeline->addVehicleSample(s);
-      }
-    } else {
-      const int rc = source->read(&frame, 1000);
-      if (rc == -ENODATA) break;
-      if (rc == -EAGAIN) continue;
-      if (rc != 0) failWith(74, "frame " + std::to_string(i) + ": read failed");
-    }
-    for (; next_sample < vehicle.size() && vehicle[next_sample].t_ns <= frame.t_ns; ++next_sample)
-      pipeline->addVehicleSample(vehicle[next_sample]);
-    prev_frame_t = frame.t_ns;
-    const FrameResult& r = pipeline->addFrame(frame);
-    const Calibration& cal = pipeline->calibration();
-    if (next_publish_ns < 0) next_publish_ns = frame.t_ns;
-    if (r.status_changed || r.drift_level_changed || frame.t_ns >= next_publish_ns) {
-      timeline.push_back(timelineEntry(cal, static_cast<double>(frame.t_ns) * 1e-9));
-      if (lcm) lcm->publishExtrinsics(toExtrinsicsMessage(cal, pipeline->extras()));
-      if (frame.t_ns >= next_publish_ns) next_publish_ns += publish_period_ns;
-      if (next_publish_ns <= frame.t_ns) next_publish_ns = frame.t_ns + publish_period_ns;
-    }
-    if (!a.viz_dir.empty() && r.fed && (r.status_changed || viz_count % 30 == 0)) {
-      char name[64];
-      std::snprintf(name, sizeof name, "/pair_%06lld.png", static_cast<long long>(i));
-      cv::imwrite(a.viz_dir + name, drawPairViz(frame, r.diag, cal, camera));
-    }
-    if (r.fed) ++viz_count;
-    const double wall =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-    progress.update(i + 1, wall > 0 ? static_cast<double>(i + 1) / wall : 0.0,
-                    toString(cal.status));
-  }
-  const double wall_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  const Calibration& cal = pipeline->calibration();
-  timeline.push_back(timelineEntry(cal, static_cast<double>(prev_frame_t) * 1e-9));
-  RunTiming timing;
-  timing.wall_s = wall_s;
-  timing.frames_per_s = wall_s > 0 ? static_cast<double>(pipeline->counters().frames) / wall_s : 0;
-  progress.update(pipeline->counters().frames, timing.frames_per_s, toString(cal.status), true);
-  if (!a.viz_dir.empty())
-    cv::imwrite(a.viz_dir + "/convergence.png", drawConvergencePlot(timeline));
-  if (lcm) lcm->close();
-
-  const std::string text = resultJson(*pipeline, timeline, timing).dump(2) + "\n";
-  std::ofstream out(a.output, std::ios::binary);
-  if (!(out << text) || !out.flush()) failWith(73, "cannot write " + a.output);
-}
-
-}  // namespace
 
 void addReplayCommand(CLI::App& app) {
   auto* sub = app.add_subcommand(
       "replay", "Run the daemon's pipeline on a recorded or simulated drive as fast as possible");
-  auto args = std::make_shared<ReplayArgs>();
+  auto args = std::make_shared<ReplayOptions>();
   sub->add_option("--config", args->config, "vcalibd configuration (YAML)")->required();
   sub->add_option("--frames", args->frames_dir, "folder of images (+ timestamps.txt)");
   sub->add_option("--video", args->video, "video file");
@@ -243,7 +23,14 @@ void addReplayCommand(CLI::App& app) {
   sub->add_option("--viz", args->viz_dir, "write pictures into this folder");
   sub->add_option("--method", args->method, "estimator: vcalib or opencv-baseline")
       ->check(CLI::IsMember({"vcalib", "opencv-baseline"}));
-  sub->callback([args] { runReplay(*args); });
+  sub->callback([args] {
+    std::string why;
+    const int rc = runReplay(*args, &why);
+    if (rc != 0) {
+      std::fprintf(stderr, "vcalib replay: %s\n", why.c_str());
+      throw CLI::RuntimeError(rc);
+    }
+  });
 }
 
 }  // namespace vcalib::cli

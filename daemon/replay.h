@@ -1,0 +1,28 @@
+// Replay: the daemon's pipeline on a recorded or simulated drive, deterministically, fast.
+#pragma once
+
+#include <string>
+
+namespace vcalib {
+
+/// Inputs and outputs of one replay (the options of `vcalib replay`).
+struct ReplayOptions {
+  std::string config;      ///< vcalibd configuration (YAML)
+  std::string frames_dir;  ///< folder of images (+ timestamps.txt); or:
+  std::string video;       ///< a video file; or:
+  std::string kitti;       ///< a KITTI odometry folder (not supported yet); or none: sim: camera
+  std::string can_log;     ///< candump -l log, decoded with vehicle.dbc and the mapping
+  std::string motion_csv;  ///< motion CSV (t, speed_m_s, yaw_rate_rad_s)
+  std::string output;      ///< result JSON path
+  std::string lcm_log;     ///< LCM log of the messages that would have been published
+  std::string viz_dir;     ///< pictures (pair overlays every 30 fed pairs, convergence plot)
+  std::string method;      ///< overrides estimator.method when not empty
+  bool progress = true;    ///< progress bar on a terminal (stderr)
+};
+
+/// Runs the replay with the recording's clock: vehicle samples up to each frame's time are fed
+/// before the frame; timeline entries at output.publish_rate_hz of that clock and on every status
+/// change. 0, or an exit code (78 configuration, 64 usage, 65/66 input, 73/74 output) with *why.
+int runReplay(const ReplayOptions& options, std::string* why);
+
+}  // namespace vcalib

@@ -1,0 +1,99 @@
+// Replay on a simulator drive written to disk: result vs the truth, and determinism.
+#include "daemon/replay.h"
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "daemon/config.h"
+#include "daemon/sim_drive.h"
+#include "estimator/mounting.h"
+#include "test_paths.h"
+
+namespace vcalib {
+namespace {
+
+const char kConfig[] = R"(
+camera: {name: t, source: "sim:front", width: 320, height: 240, fps: 30, sim: {duration_s: 4}}
+mounting: {yaw_deg: 1.0, pitch_deg: 3.5, roll_deg: -0.5, height_m: 1.3}
+vehicle: {source: none}
+output: {lcm_url: "memq://", publish_rate_hz: 4}
+)";
+
+nlohmann::json readJson(const std::string& path) {
+  std::ifstream in(path);
+  return nlohmann::json::parse(in);
+}
+
+// GIVEN a 4 s simulated drive written to disk as PNG frames and a motion CSV
+// WHEN it is replayed twice
+// THEN the result matches the simulator's truth and both results are identical (except timing)
+TEST(Replay, SimDriveOnDiskMatchesTruthAndIsDeterministic) {
+  const std::string dir = test::scratchDir();
+  const std::string config_path = dir + "/cam.yaml";
+  std::ofstream(config_path) << kConfig;
+  DaemonConfig config;
+  std::string why;
+  ASSERT_TRUE(loadConfigFile(config_path, &config, &why)) << why;
+  SimDrive drive(config.camera);
+  std::filesystem::create_directories(dir + "/frames");
+  for (int64_t i = 0; i < drive.frameCount(); ++i) {
+    char name[32];
+    std::snprintf(name, sizeof name, "/frames/%06lld.png", static_cast<long long>(i));
+    ASSERT_TRUE(cv::imwrite(dir + name, drive.render(i).gray));
+  }
+  {
+    std::ofstream csv(dir + "/motion.csv");
+    csv << "t_ns,speed_m_s,yaw_rate_rad_s\n";
+    for (const VehicleSample& s : drive.simulator().vehicleSamples(-1'000'000'000, 5'000'000'000))
+      csv << s.t_ns << "," << s.speed_m_s << "," << s.yaw_rate_rad_s << "\n";
+  }
+  nlohmann::json results[2];
+  for (int run = 0; run < 2; ++run) {
+    ReplayOptions o;
+    o.config = config_path;
+    o.frames_dir = dir + "/frames";
+    o.motion_csv = dir + "/motion.csv";
+    o.output = dir + "/result" + std::to_string(run) + ".json";
+    o.lcm_log = dir + "/run" + std::to_string(run) + ".lcm";
+    o.progress = false;
+    ASSERT_EQ(runReplay(o, &why), 0) << why;
+    results[run] = readJson(o.output);
+    EXPECT_GT(std::filesystem::file_size(o.lcm_log), 0u);
+  }
+  const nlohmann::json& r = results[0];
+  EXPECT_EQ(r["frames"].get<int64_t>(), drive.frameCount());
+  EXPECT_GT(r["frame_pairs_used"].get<int64_t>(), drive.frameCount() / 2);
+  EXPECT_GT(r["measurements"].get<int64_t>(), 20);
+  Eigen::Matrix3d R;
+  for (int i = 0; i < 9; ++i) R(i / 3, i % 3) = r["R_e"][i / 3][i % 3].get<double>();
+  const sim::FrameTruth truth = drive.simulator().truth(drive.frameCount() - 1);
+  EXPECT_LT(rotationAngleDeg(R, truth.R_VtoC), 0.3);  // nominal was ~1.9 deg off
+  ASSERT_TRUE(r["height_m"].is_number());
+  EXPECT_NEAR(r["height_m"].get<double>(), truth.height_m, 0.03 * truth.height_m);
+  EXPECT_FALSE(r["timeline"].empty());
+  EXPECT_TRUE(r["timeline"][0].contains("t"));
+  // Determinism: everything but the wall-clock timing is identical.
+  nlohmann::json a = results[0], b = results[1];
+  a.erase("timing");
+  b.erase("timing");
+  EXPECT_EQ(a.dump(), b.dump());
+}
+
+TEST(Replay, ConfigurationErrorIsExitCode78) {
+  const std::string dir = test::scratchDir();
+  std::ofstream(dir + "/bad.yaml") << "camera: {name: t, source: \"usb:0\"}\n";
+  ReplayOptions o;
+  o.config = dir + "/bad.yaml";
+  o.output = dir + "/r.json";
+  std::string why;
+  EXPECT_EQ(runReplay(o, &why), kExitConfig);
+  EXPECT_NE(why.find("camera.source"), std::string::npos) << why;
+}
+
+}  // namespace
+}  // namespace vcalib
