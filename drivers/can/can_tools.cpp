@@ -153,7 +153,6 @@ bool decodeCandumpToCsv(const Dbc& dbc, const std::string& log_path,
   out << "t,signal,value\n";
   CanFrame f;
   std::string iface;
-  std::vector<DecodedSignal> decoded;
   while (true) {
     CandumpReader::Result r = reader.next(&f, &iface, why);
     if (r == CandumpReader::Result::kEnd) break;
@@ -162,22 +161,35 @@ bool decodeCandumpToCsv(const Dbc& dbc, const std::string& log_path,
     if (f.error || f.remote) continue;
     auto it = by_id.find({f.id, f.extended});
     if (it == by_id.end()) continue;
-    std::string err;
-    if (!decodeMessage(*it->second, f.data.data(), f.len, &decoded, &err)) {
-      ++st.decode_errors;
-      if (st.warnings.size() < 20)
-        st.warnings.push_back(log_path + ":" + std::to_string(reader.lineNumber()) + ": " + err);
-      continue;
-    }
     char t[40];
     std::snprintf(t, sizeof t, "%lld.%06lld", static_cast<long long>(f.t_ns / 1'000'000'000),
                   static_cast<long long>(f.t_ns % 1'000'000'000 / 1000));
+    // Each selected signal on its own: a frame shorter than the message may still hold it.
     for (const auto& [s, name] : wanted[it->second]) {
-      for (const auto& d : decoded) {
-        if (d.signal != s) continue;
-        out << t << "," << name << "," << formatDouble(d.value) << "\n";
-        ++st.rows;
+      std::string err;
+      uint64_t raw = 0;
+      bool selected = true;
+      if (!s->multiplexor.empty()) {
+        const DbcSignal* mux = it->second->signal(s->multiplexor);
+        uint64_t sel = 0;
+        selected = false;
+        if (mux && extractRaw(*mux, f.data.data(), f.len, &sel, &err)) {
+          for (const auto& r : s->mux_ranges)
+            selected = selected || (sel >= r.first && sel <= r.second);
+        } else if (mux) {
+          selected = true;  // report the short frame below
+        }
       }
+      if (!selected) continue;
+      if (!extractRaw(*s, f.data.data(), f.len, &raw, &err)) {
+        ++st.decode_errors;
+        if (st.warnings.size() < 20)
+          st.warnings.push_back(log_path + ":" + std::to_string(reader.lineNumber()) +
+                                ": message " + it->second->name + ": " + err);
+        continue;
+      }
+      out << t << "," << name << "," << formatDouble(rawToPhysical(*s, raw)) << "\n";
+      ++st.rows;
     }
   }
   return true;

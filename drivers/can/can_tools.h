@@ -22,7 +22,7 @@ void writeDbcInfoJson(const Dbc& dbc, const std::string& file,
 struct CanDecodeStats {
   uint64_t frames = 0;                ///< frames read from the log
   uint64_t rows = 0;                  ///< CSV rows written
-  uint64_t decode_errors = 0;         ///< frames of a selected message too short for a signal
+  uint64_t decode_errors = 0;         ///< selected signals that did not fit in their frame
   std::vector<std::string> warnings;  ///< first decode errors, "file:line: ..." (at most 20)
 };
 

@@ -58,6 +58,7 @@ TEST(CanTools, DecodeCandumpToCsv) {
     for (const auto& f : sim::encodeVehicleSamples({s}))
       out << formatCandumpLine(f, "can0") << "\n";
     out << "\n(12.400000) can0 0B4#01\n";  // too short for SPEED_KPH: counted, not fatal
+    out << "(12.500000) can0 0B4#0E10\n";  // shorter than the message, but holds SPEED_KPH
   }
   std::ostringstream csv;
   CanDecodeStats stats;
@@ -67,9 +68,9 @@ TEST(CanTools, DecodeCandumpToCsv) {
       << why;
   EXPECT_EQ(csv.str(),
             "t,signal,value\n12.345678,VEHICLE_SPEED.SPEED_KPH,36\n"
-            "12.345678,YAW_RATE_SENSOR.YAW_RATE,0\n");
-  EXPECT_EQ(stats.frames, 4u);
-  EXPECT_EQ(stats.rows, 2u);
+            "12.345678,YAW_RATE_SENSOR.YAW_RATE,0\n12.500000,VEHICLE_SPEED.SPEED_KPH,36\n");
+  EXPECT_EQ(stats.frames, 5u);
+  EXPECT_EQ(stats.rows, 3u);
   EXPECT_EQ(stats.decode_errors, 1u);
   ASSERT_EQ(stats.warnings.size(), 1u);
   EXPECT_NE(stats.warnings[0].find(path + ":5: message VEHICLE_SPEED"), std::string::npos)
@@ -89,7 +90,7 @@ TEST(CanTools, DecodeCandumpToCsv) {
     out << "garbage\n";
   }
   EXPECT_FALSE(decodeCandumpToCsv(dbc, path, {"VEHICLE_SPEED.SPEED_KPH"}, csv, &stats, &why));
-  EXPECT_NE(why.find(path + ":6: column 1"), std::string::npos) << why;
+  EXPECT_NE(why.find(path + ":7: column 1"), std::string::npos) << why;
 }
 
 }  // namespace
