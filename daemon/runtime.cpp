@@ -288,7 +288,7 @@ void Daemon::canThread() {
 
 void Daemon::processingThread() {
   Frame f;
-  for (;;) {
+  while (!stop_) {  // on a signal, queued frames are dropped: shutdown within one second
     hb_processing_.beat();
     if (!queue_.pop(&f, std::chrono::milliseconds(100))) {
       if (queue_.closed() && queue_.size() == 0) break;
