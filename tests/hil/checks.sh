@@ -5,7 +5,7 @@ drive=$work/drive
 url='udpm://239.255.76.67:7667?ttl=0'
 cap=$(cat "$work/video_cap" 2>/dev/null); out=$(cat "$work/video_out" 2>/dev/null)
 notify=/run/vcalib-notify.sock
-state_dir=/var/lib/vcalib/hil
+state_dir=/run/vcalib/hil
 pids=()
 
 py() { python3 -c "$@"; }
@@ -107,7 +107,7 @@ PY
 }
 
 check_calibrated() {
-  local end=$((SECONDS + 240)) s
+  local end=$((SECONDS + 150)) s
   while [ $SECONDS -lt $end ]; do
     s=$(snapshot); echo "$s" | head -n 1
     grep -q "status=calibrated" <<<"$s" && break
@@ -122,7 +122,7 @@ check_calibrated() {
 }
 
 check_drift_alarm() {
-  local end=$((SECONDS + 200)) s
+  local end=$((SECONDS + 90)) s
   while [ $SECONDS -lt $end ]; do
     s=$(snapshot); echo "$s" | head -n 1
     grep -q "status=recalibrating" <<<"$s" && [ "$(gpio_value 1)" = 1 ] && { echo "drift alarm line high"; return 0; }
@@ -176,6 +176,7 @@ check_can_flood() {
 }
 
 check vcalibd_ready_lcm check_ready
+[ -n "${daemon_pid:-}" ] && kill -0 "$daemon_pid" 2>/dev/null || { echo "vcalibd is not running: skipping the checks that need it"; fail=$((fail + 6)); return 0 2>/dev/null; }
 check calibrated_gpio check_calibrated
 check drift_alarm_recalibrating check_drift_alarm
 check camera_stall_recovery check_camera_stall

@@ -12,7 +12,7 @@ mount -t 9p -o trans=virtio,version=9p2000.L,ro,cache=loose,msize=262144 hostroo
   echo "init: cannot mount the host root over 9p"; poweroff -f; }
 mount -t 9p -o trans=virtio,version=9p2000.L,msize=262144 work "/host$work" || {
   echo "init: cannot mount the work share"; poweroff -f; }
-for d in tmp run root var/tmp var/lib/vcalib; do mount -t tmpfs tmpfs "/host/$d" 2>/dev/null; done
+for d in tmp run root var/tmp; do mount -t tmpfs tmpfs "/host/$d" 2>/dev/null; done
 mount -t proc proc /host/proc
 mount -t sysfs sys /host/sys
 mount -t devtmpfs dev /host/dev

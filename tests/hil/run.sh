@@ -25,7 +25,7 @@ echo "$mods" > "$work/initramfs/modules.list"
 echo "$work" > "$work/initramfs/workdir"
 cp "$here/init.sh" "$work/initramfs/init" && chmod +x "$work/initramfs/init"
 (cd "$work/initramfs" && find . | cpio -o -H newc --quiet | gzip -1 > "$work/initramfs.cpio.gz")
-cp "$here/guest.sh" "$here/checks.sh" "$work/"
+cp "$here/guest.sh" "$work/" && cp "${VCALIB_HIL_CHECKS_FILE:-$here/checks.sh}" "$work/checks.sh"
 # The drive the guest plays: frames for the vivid output node, its CAN log, DBC and intrinsics.
 mkdir -p "$work/drive"
 "$build/bin/vcalib" sim-export --out "$work/drive" ${VCALIB_HIL_DRIVE_ARGS:---duration 60 --step-at 40 --step-pitch 1.0} \
