@@ -21,8 +21,8 @@ MonitorSubscriber::MonitorSubscriber(lcm::LCM* lcm, MonitorModel* model,
     : lcm_(lcm), model_(model), now_ns_(std::move(now_ns)) {}
 
 MonitorSubscriber::~MonitorSubscriber() {
-  if (extrinsics_sub_) lcm_->unsubscribe(extrinsics_sub_);
-  if (status_sub_) lcm_->unsubscribe(status_sub_);
+  if (extrinsics_sub_) lcm_unsubscribe(lcm_->getUnderlyingLCM(), extrinsics_sub_);
+  if (status_sub_) lcm_unsubscribe(lcm_->getUnderlyingLCM(), status_sub_);
 }
 
 bool MonitorSubscriber::subscribe(std::string* why) {
@@ -31,10 +31,11 @@ bool MonitorSubscriber::subscribe(std::string* why) {
     return false;
   }
   if (!extrinsics_sub_)
-    extrinsics_sub_ =
-        lcm_->subscribe(kExtrinsicsChannelRegex, &MonitorSubscriber::onExtrinsics, this);
+    extrinsics_sub_ = lcm_subscribe(lcm_->getUnderlyingLCM(), kExtrinsicsChannelRegex,
+                                    &MonitorSubscriber::extrinsicsHandler, this);
   if (!status_sub_)
-    status_sub_ = lcm_->subscribe(kStatusChannelRegex, &MonitorSubscriber::onStatus, this);
+    status_sub_ = lcm_subscribe(lcm_->getUnderlyingLCM(), kStatusChannelRegex,
+                                &MonitorSubscriber::statusHandler, this);
   if (!extrinsics_sub_ || !status_sub_) {
     if (why)
       *why = "monitor: LCM refused the subscriptions to VCALIB_EXTRINSICS_.* / VCALIB_STATUS_.*";
@@ -43,7 +44,16 @@ bool MonitorSubscriber::subscribe(std::string* why) {
   return true;
 }
 
-void MonitorSubscriber::onExtrinsics(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
+void MonitorSubscriber::extrinsicsHandler(const lcm_recv_buf_t* rbuf, const char* channel,
+                                          void* self) {
+  static_cast<MonitorSubscriber*>(self)->onExtrinsics(rbuf, channel);
+}
+
+void MonitorSubscriber::statusHandler(const lcm_recv_buf_t* rbuf, const char* channel, void* self) {
+  static_cast<MonitorSubscriber*>(self)->onStatus(rbuf, channel);
+}
+
+void MonitorSubscriber::onExtrinsics(const lcm_recv_buf_t* rbuf, const std::string& channel) {
   extrinsics_t msg;
   const int size = static_cast<int>(std::min<uint32_t>(rbuf->data_size, INT32_MAX));
   if (msg.decode(rbuf->data, 0, size) < 0) {
@@ -54,7 +64,7 @@ void MonitorSubscriber::onExtrinsics(const lcm::ReceiveBuffer* rbuf, const std::
     json_sink_(jsonLine(channel, msg));
 }
 
-void MonitorSubscriber::onStatus(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
+void MonitorSubscriber::onStatus(const lcm_recv_buf_t* rbuf, const std::string& channel) {
   status_t msg;
   const int size = static_cast<int>(std::min<uint32_t>(rbuf->data_size, INT32_MAX));
   if (msg.decode(rbuf->data, 0, size) < 0) {

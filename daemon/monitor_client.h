@@ -5,6 +5,8 @@
 #include <functional>
 #include <string>
 
+#include <lcm/lcm.h>
+
 #include "daemon/monitor_view.h"
 
 namespace lcm {
@@ -42,15 +44,19 @@ class MonitorSubscriber {
   void setJsonSink(JsonSink sink) { json_sink_ = std::move(sink); }
 
  private:
-  void onExtrinsics(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
-  void onStatus(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
+  // LCM's C API with static trampolines: the C++ member-function subscription trips UBSan's
+  // vptr check inside lcm-cpp.hpp (GCC 12), which aborts the sanitizer build.
+  static void extrinsicsHandler(const lcm_recv_buf_t* rbuf, const char* channel, void* self);
+  static void statusHandler(const lcm_recv_buf_t* rbuf, const char* channel, void* self);
+  void onExtrinsics(const lcm_recv_buf_t* rbuf, const std::string& channel);
+  void onStatus(const lcm_recv_buf_t* rbuf, const std::string& channel);
 
   lcm::LCM* lcm_;
   MonitorModel* model_;
   std::function<int64_t()> now_ns_;
   JsonSink json_sink_;
-  lcm::Subscription* extrinsics_sub_ = nullptr;
-  lcm::Subscription* status_sub_ = nullptr;
+  lcm_subscription_t* extrinsics_sub_ = nullptr;
+  lcm_subscription_t* status_sub_ = nullptr;
 };
 
 /// Progress of `vcalib monitor --once`.

@@ -356,11 +356,36 @@ int V4L2Camera::dequeue(Frame* frame, int64_t now_ns) {
       corrupt ? ConvertResult::kCorrupt
               : convertToGray(negotiated_.format, static_cast<const uint8_t*>(buf.data), used,
                               negotiated_.layout, &frame->gray, &why);
-  if (have_sequence_ && b.sequence > last_sequence_ + 1)
-    dropped_ += static_cast<int64_t>(b.sequence - last_sequence_ - 1);
+  const int64_t t_ns = bufferTimeNs(b.flags, b.timestamp.tv_sec, b.timestamp.tv_usec, now_ns);
+  // Frames advanced since the previous buffer: from the driver's sequence numbers, or, when a
+  // driver does not advance them (seen with vivid's HDMI loop and some UVC cameras), from the
+  // buffer timestamps and the frame period.
+  uint64_t advance = 1;
+  if (have_sequence_ && b.sequence > last_sequence_) {
+    advance = b.sequence - last_sequence_;
+  } else if (have_sequence_) {
+    if (!logged_sequence_fallback_) {
+      VCALIB_LOG_WARN(log_prefix_,
+                      "driver sequence numbers do not advance (%u after %u): "
+                      "counting frames and inferring drops from timestamps",
+                      b.sequence, last_sequence_);
+      logged_sequence_fallback_ = true;
+    }
+    const int64_t period = frame_period_ns_.load();
+    if (period > 0 && t_ns > last_buffer_t_ns_)
+      advance = std::max<int64_t>(
+          1, std::llround(static_cast<double>(t_ns - last_buffer_t_ns_) / period));
+  }
+  if (have_sequence_) dropped_ += static_cast<int64_t>(advance - 1);
   have_sequence_ = true;
   last_sequence_ = b.sequence;
-  const int64_t t_ns = bufferTimeNs(b.flags, b.timestamp.tv_sec, b.timestamp.tv_usec, now_ns);
+  last_buffer_t_ns_ = t_ns;
+  // Output sequence: consecutive exactly when no frame was lost (a corrupt one counts as lost).
+  const uint64_t sequence = have_output_ && last_output_sequence_ >= sequence_base_
+                                ? last_output_sequence_ + advance
+                                : sequence_base_ + b.sequence;
+  have_output_ = true;
+  last_output_sequence_ = sequence;
 
   if ((rc = dev_->ioctl(VIDIOC_QBUF, &b)) < 0) return rc;
   if (converted == ConvertResult::kCorrupt) {
@@ -374,9 +399,7 @@ int V4L2Camera::dequeue(Frame* frame, int64_t now_ns) {
     return -EPROTO;
   }
   frame->t_ns = t_ns;
-  frame->sequence = sequence_base_ + b.sequence;
-  have_output_ = true;
-  last_output_sequence_ = frame->sequence;
+  frame->sequence = sequence;
   ++frames_;
   last_frame_ns_ = now_ns;
   backoff_.reset();

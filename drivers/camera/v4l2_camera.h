@@ -115,6 +115,8 @@ class V4L2Camera final : public FrameSource {
   Backoff backoff_;
   bool have_sequence_ = false;
   uint32_t last_sequence_ = 0;
+  int64_t last_buffer_t_ns_ = 0;  ///< timestamp of the previous buffer (sequence fallback)
+  bool logged_sequence_fallback_ = false;
   uint64_t sequence_base_ = 0;
   bool have_output_ = false;
   uint64_t last_output_sequence_ = 0;

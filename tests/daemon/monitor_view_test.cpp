@@ -272,7 +272,7 @@ TEST(Json, ExtrinsicsFieldsNullsAndRejections) {
   extrinsics_t e = makeExtrinsics("front");
   nlohmann::json j = toJson(e);
   EXPECT_EQ(j["camera"], "front");
-  EXPECT_EQ(j["status"], extrinsics_t::STATUS_CALIBRATED);
+  EXPECT_EQ(j["status"], +extrinsics_t::STATUS_CALIBRATED);  // + : no ODR-use of the constant
   EXPECT_EQ(j["status_name"], "calibrated");
   EXPECT_DOUBLE_EQ(j["yaw_deg"].get<double>(), 1.25);
   EXPECT_DOUBLE_EQ(j["height_m"].get<double>(), 1.402);
