@@ -4,6 +4,8 @@
 #include <cerrno>
 #include <memory>
 
+#include <vector>
+
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -184,6 +186,29 @@ TEST(V4L2Camera, DeliversGreyFramesWithBufferTimestampsAndCountsDrops) {
   EXPECT_EQ(f.sequence, 14u);
   EXPECT_EQ(r.cam->stats().frames, 3);
   EXPECT_EQ(r.cam->stats().dropped, 2);
+}
+
+// GIVEN a driver whose sequence numbers do not advance (vivid's HDMI loop does this) WHEN read
+// THEN frames are numbered by the camera, consecutive at one frame period, with a gap (and a
+// counted drop) where the timestamps skip a period.
+TEST(V4L2Camera, SequenceThatDoesNotAdvanceFallsBackToTimestamps) {
+  Rig r;
+  ASSERT_EQ(r.cam->open(), 0);  // 25 fps: 40 ms period
+  const int64_t t0 = r.dev->now_ns;
+  r.grey(t0 + 40 * kMs, 0, 1);
+  r.grey(t0 + 81 * kMs, 0, 2);   // next period (jitter rounds away)
+  r.grey(t0 + 160 * kMs, 0, 3);  // one period skipped
+  r.grey(t0 + 199 * kMs, 0, 4);
+  Frame f;
+  std::vector<uint64_t> seq;
+  for (int i = 0; i < 4; ++i) {
+    ASSERT_EQ(r.cam->read(&f, 200), 0);
+    seq.push_back(f.sequence);
+  }
+  EXPECT_EQ(seq[1], seq[0] + 1);
+  EXPECT_EQ(seq[2], seq[1] + 2);
+  EXPECT_EQ(seq[3], seq[2] + 1);
+  EXPECT_EQ(r.cam->stats().dropped, 1);
 }
 
 TEST(V4L2Camera, NonMonotonicTimestampsUseTheDequeueTime) {
