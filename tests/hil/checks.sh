@@ -49,7 +49,9 @@ start_video() {
   v4l2-ctl -d "$out" --stream-out-mmap --stream-from="$drive/frames.raw" > /dev/null 2>&1 &
   video_pid=$!
 }
-start_can() { canplayer -I "$drive/can.log" > /dev/null 2>&1 & can_pid=$!; }
+# The drive is straight at constant speed, so looping its CAN log keeps vehicle data fresh and
+# consistent while TCG plays the frames slower than real time.
+start_can() { canplayer -l i -I "$drive/can.log" > /dev/null 2>&1 & can_pid=$!; }
 start_daemon() {
   NOTIFY_SOCKET=$notify "$bin/vcalibd" --config "$work/hil.yaml" > "$work/vcalibd.log" 2>&1 &
   daemon_pid=$!

@@ -28,7 +28,7 @@ cp "$here/init.sh" "$work/initramfs/init" && chmod +x "$work/initramfs/init"
 cp "$here/guest.sh" "$work/" && cp "${VCALIB_HIL_CHECKS_FILE:-$here/checks.sh}" "$work/checks.sh"
 # The drive the guest plays: frames for the vivid output node, its CAN log, DBC and intrinsics.
 mkdir -p "$work/drive"
-"$build/bin/vcalib" sim-export --out "$work/drive" ${VCALIB_HIL_DRIVE_ARGS:---duration 60 --step-at 40 --step-pitch 1.0} \
+"$build/bin/vcalib" sim-export --out "$work/drive" ${VCALIB_HIL_DRIVE_ARGS:---duration 120 --step-at 75 --step-pitch 1.0} \
   || { echo "hil: vcalib sim-export failed"; exit 1; }
 cat > "$work/env.sh" <<ENV
 VCALIB_TOP=$top
