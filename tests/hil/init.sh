@@ -10,9 +10,11 @@ work=$(cat /workdir)
 mkdir -p /host
 mount -t 9p -o trans=virtio,version=9p2000.L,ro,cache=loose,msize=262144 hostroot /host || {
   echo "init: cannot mount the host root over 9p"; poweroff -f; }
-mount -t 9p -o trans=virtio,version=9p2000.L,msize=262144 work "/host$work" || {
-  echo "init: cannot mount the work share"; poweroff -f; }
 for d in tmp run root var/tmp; do mount -t tmpfs tmpfs "/host/$d" 2>/dev/null; done
+# After the tmpfs mounts, so that a checkout under /tmp stays visible (make its mount point).
+mkdir -p "/host$work" 2>/dev/null
+mount -t 9p -o trans=virtio,version=9p2000.L,msize=262144 work "/host$work" || {
+  echo "init: cannot mount the work share at $work"; poweroff -f; }
 mount -t proc proc /host/proc
 mount -t sysfs sys /host/sys
 mount -t devtmpfs dev /host/dev

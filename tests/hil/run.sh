@@ -52,8 +52,11 @@ qrc=$?
 cat "$work/console.log" | tr -d '\r' | grep -v -E 'schedule_timeout: wrong timeout value|^\s*$' || true
 echo "hil: guest finished after $(( $(date +%s) - start )) s (qemu exit $qrc)"
 if [ ! -f "$work/rc" ]; then
-  if grep -q -E "init: cannot|Kernel panic" "$work/console.log"; then echo "hil: the guest failed to start"; exit 1; fi
-  if [ "$qrc" -eq 124 ]; then echo "hil: timed out"; exit 1; fi
-  echo "hil: SKIP: qemu could not run the guest (exit $qrc)"; exit 0
+  if [ "$qrc" -eq 124 ]; then echo "hil: FAIL: the guest timed out"; exit 1; fi
+  # qemu itself could not start (no kernel output at all): skip; anything else is a failure.
+  if [ "$qrc" -ne 0 ] && ! grep -q -E "Linux version|reboot: |init: " "$work/console.log"; then
+    echo "hil: SKIP: qemu could not start (exit $qrc):"; tail -n 5 "$work/console.log"; exit 0
+  fi
+  echo "hil: FAIL: the guest ran but reported no result (see $work/console.log)"; exit 1
 fi
 exit "$(cat "$work/rc")"
