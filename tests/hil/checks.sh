@@ -1,6 +1,6 @@
 # The vcalibd checks of the VM test, sourced by guest.sh after the environment is set up.
 # Helpers and state: $work (share), $pass/$fail counters, check NAME CMD..., gpio_value OFFSET.
-bin=$VCALIB_BUILD/bin
+bin=$VCALIB_BIN
 drive=$work/drive
 url='udpm://239.255.76.67:7667?ttl=0'
 cap=$(cat "$work/video_cap" 2>/dev/null); out=$(cat "$work/video_out" 2>/dev/null)

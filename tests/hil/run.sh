@@ -30,9 +30,13 @@ cp "$here/guest.sh" "$work/" && cp "${VCALIB_HIL_CHECKS_FILE:-$here/checks.sh}" 
 mkdir -p "$work/drive"
 "$build/bin/vcalib" sim-export --out "$work/drive" ${VCALIB_HIL_DRIVE_ARGS:---duration 120 --step-at 75 --step-pitch 1.0} \
   || { echo "hil: vcalib sim-export failed"; exit 1; }
+# The normal build's binaries, copied into the share (the guest's /tmp is its own tmpfs).
+mkdir -p "$work/bin" && cp "$build/bin/vcalibd" "$build/bin/vcalib" "$work/bin/" || {
+  echo "hil: FAIL: $build/bin/vcalibd and vcalib are missing (build first)"; exit 1; }
 cat > "$work/env.sh" <<ENV
 VCALIB_TOP=$top
 VCALIB_BUILD=$build
+VCALIB_BIN=$work/bin
 VCALIB_HIL_CACHE=$cache
 VCALIB_KVER=$ver
 VCALIB_CHECKS="$*"
