@@ -116,7 +116,10 @@ check_calibrated() {
     sleep 5
   done
   grep -q "status=calibrated" <<<"$s" || { tail -5 "$work/vcalibd.log"; return 1; }
-  local y p r; read -r y p r < <(sed -n 's/.*yaw=\([^ ]*\) pitch=\([^ ]*\) roll=\([^ ]*\).*/\1 \2 \3/p' <<<"$s" | head -n 1)
+  local y p r
+  y=$(sed -n 's/.*yaw=\([^ ]*\).*/\1/p' <<<"$s" | head -n 1)
+  p=$(sed -n 's/.*pitch=\([^ ]*\).*/\1/p' <<<"$s" | head -n 1)
+  r=$(sed -n 's/.*roll=\([^ ]*\).*/\1/p' <<<"$s" | head -n 1)
   local e; e=$(rot_err_deg "$y" "$p" "$r" 0 5 0)
   echo "rotation error vs truth: $e deg (yaw $y pitch $p roll $r; truth 0 5 0)"
   local g; g=$(gpio_value 0); echo "GPIO calibrated line: $g"

@@ -21,6 +21,7 @@ mount -t devtmpfs dev /host/dev
 mkdir -p /host/dev/pts /host/dev/shm
 mount -t devpts devpts /host/dev/pts
 mount -t tmpfs tmpfs /host/dev/shm
+ln -sf /proc/self/fd /host/dev/fd  # bash process substitution
 chroot /host /bin/bash "$work/guest.sh" > /dev/console 2>&1
 echo $? > "/host$work/rc"
 sync
