@@ -137,12 +137,12 @@ check_drift_alarm() {
 }
 
 check_camera_stall() {
-  kill "$video_pid" 2>/dev/null; wait "$video_pid" 2>/dev/null
+  # vivid drops every buffer: no frame reaches vcalibd, as with a stalled camera.
+  v4l2-ctl -d "$cap" -c percentage_of_dropped_buffers=100 || return 1
   sleep 4
-  local st; st=$(snap_field camera_state); echo "frame source stopped: camera_state=$st"
-  [ "$st" != streaming ] || return 1
-  v4l2-ctl -d "$out" --stream-out-mmap --stream-from="$drive/frames.raw" > /dev/null 2>&1 &
-  video_pid=$!
+  local st; st=$(snap_field camera_state); echo "frames stopped: camera_state=$st"
+  v4l2-ctl -d "$cap" -c percentage_of_dropped_buffers=0 || return 1
+  [ -n "$st" ] && [ "$st" != streaming ] || return 1
   wait_for 30 sh -c "\"$bin/vcalib\" monitor --url '$url' --once --json --timeout 3 2>/dev/null | grep -q '\"camera_state\":\"streaming\"'" || return 1
   echo "capture resumed: camera_state=streaming"
 }
