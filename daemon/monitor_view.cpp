@@ -1,25 +1,14 @@
 // vcalib monitor's view: latest messages per camera, health, text snapshots and JSON lines.
 #include "daemon/monitor_view.h"
+#include "drivers/string_format.h"
 
 #include <algorithm>
 #include <cmath>
-#include <cstdarg>
 #include <cstdio>
 
 namespace vcalib::monitor {
 
 namespace {
-
-std::string format(const char* fmt, ...) __attribute__((format(printf, 1, 2)));
-std::string format(const char* fmt, ...) {
-  char buf[512];
-  va_list args;
-  va_start(args, fmt);
-  const int n = std::vsnprintf(buf, sizeof(buf), fmt, args);
-  va_end(args);
-  if (n < 0) return {};
-  return std::string(buf, static_cast<size_t>(std::min<int>(n, sizeof(buf) - 1)));
-}
 
 // ANSI SGR colour codes.
 constexpr const char* kRed = "31";
@@ -70,13 +59,13 @@ std::string dumpLine(const nlohmann::json& j) {
 
 std::string heightText(const extrinsics_t& e) {
   if (!e.height_valid || !std::isfinite(e.height_m)) return "unknown (no speed)";
-  return format("%.3f m", e.height_m);
+  return stringPrintf("%.3f m", e.height_m);
 }
 
 std::string canAgeText(float can_age_ms) {
   if (can_age_ms < 0) return "none yet";
-  if (can_age_ms >= 10000) return format("%.1f s", can_age_ms / 1000.0);
-  return format("%.0f ms", can_age_ms);
+  if (can_age_ms >= 10000) return stringPrintf("%.1f s", can_age_ms / 1000.0);
+  return stringPrintf("%.0f ms", can_age_ms);
 }
 
 }  // namespace
@@ -152,7 +141,7 @@ std::string statusName(int8_t status) {
     case extrinsics_t::STATUS_INVALID:
       return "invalid";
     default:
-      return format("unknown(%d)", status);
+      return stringPrintf("unknown(%d)", status);
   }
 }
 
@@ -165,7 +154,7 @@ std::string driftLevelName(int8_t level) {
     case extrinsics_t::DRIFT_ALARM:
       return "alarm";
     default:
-      return format("unknown(%d)", level);
+      return stringPrintf("unknown(%d)", level);
   }
 }
 
@@ -195,7 +184,7 @@ std::vector<std::string> healthIssues(const CameraView& view, int64_t now_ns,
   if (age < 0) {
     issues.push_back("nothing heard");
   } else if (age > stale_after_s) {
-    issues.push_back(format("stale: nothing heard for %.1f s", age));
+    issues.push_back(stringPrintf("stale: nothing heard for %.1f s", age));
   }
   if (view.status) {
     const status_t& s = *view.status;
@@ -208,9 +197,9 @@ std::vector<std::string> healthIssues(const CameraView& view, int64_t now_ns,
     const extrinsics_t& e = *view.extrinsics;
     if (e.status == extrinsics_t::STATUS_INVALID) issues.push_back("calibration invalid");
     if (e.drift_level == extrinsics_t::DRIFT_WARNING)
-      issues.push_back(format("drift warning (%.2f deg)", e.drift_deg));
+      issues.push_back(stringPrintf("drift warning (%.2f deg)", e.drift_deg));
     else if (e.drift_level == extrinsics_t::DRIFT_ALARM)
-      issues.push_back(format("drift ALARM (%.2f deg)", e.drift_deg));
+      issues.push_back(stringPrintf("drift ALARM (%.2f deg)", e.drift_deg));
   } else {
     issues.push_back("no extrinsics message yet");
   }
@@ -228,37 +217,37 @@ std::string renderCameraBlock(const CameraView& view, int64_t now_ns, const Rend
     const extrinsics_t& e = *view.extrinsics;
     head += colour(statusName(e.status), statusColour(e.status), ansi) + "  " +
             progressBar(e.progress_pct, opts.progress_bar_width) +
-            format(" %5.1f%%", std::isfinite(e.progress_pct) ? e.progress_pct : 0.0f);
+            stringPrintf(" %5.1f%%", std::isfinite(e.progress_pct) ? e.progress_pct : 0.0f);
   } else {
     head += "(no extrinsics yet)";
   }
   if (stale) head += "  " + colour("STALE", kRed, ansi);
-  head += age < 0 ? "  never heard" : format("  updated %.1f s ago", age);
+  head += age < 0 ? "  never heard" : stringPrintf("  updated %.1f s ago", age);
   lines.push_back(head);
 
   if (view.extrinsics) {
     const extrinsics_t& e = *view.extrinsics;
-    lines.push_back(format("  angles   yaw %+7.2f deg  pitch %+7.2f deg  roll %+7.2f deg",
-                           e.yaw_deg, e.pitch_deg, e.roll_deg) +
+    lines.push_back(stringPrintf("  angles   yaw %+7.2f deg  pitch %+7.2f deg  roll %+7.2f deg",
+                                 e.yaw_deg, e.pitch_deg, e.roll_deg) +
                     "   height " + heightText(e));
     lines.push_back(
-        format("  spread   yaw %.2f  pitch %.2f  roll %.2f deg  height %.3f m"
-               "   (%d measurements, %d pairs, %lld frames)",
-               e.spread_deg[0], e.spread_deg[1], e.spread_deg[2], e.height_spread_m, e.measurements,
-               e.frame_pairs_used, static_cast<long long>(e.frames)));
-    lines.push_back("  drift    " + format("%.2f deg ", e.drift_deg) +
+        stringPrintf("  spread   yaw %.2f  pitch %.2f  roll %.2f deg  height %.3f m"
+                     "   (%d measurements, %d pairs, %lld frames)",
+                     e.spread_deg[0], e.spread_deg[1], e.spread_deg[2], e.height_spread_m,
+                     e.measurements, e.frame_pairs_used, static_cast<long long>(e.frames)));
+    lines.push_back("  drift    " + stringPrintf("%.2f deg ", e.drift_deg) +
                     colour(driftLevelName(e.drift_level), driftColour(e.drift_level), ansi));
   }
   if (view.status) {
     const status_t& s = *view.status;
-    lines.push_back(format(
+    lines.push_back(stringPrintf(
         "  camera   %s  %.1f fps  frames %lld  dropped %lld  queue-dropped %lld",
         s.camera_state.c_str(), s.frame_rate_hz, static_cast<long long>(s.frames_received),
         static_cast<long long>(s.frames_dropped), static_cast<long long>(s.frames_queue_dropped)));
-    lines.push_back(format("  vehicle  %s  CAN age %s  CAN errors %lld  gated %.1f%%",
-                           s.vehicle_state.c_str(), canAgeText(s.can_age_ms).c_str(),
-                           static_cast<long long>(s.can_errors), s.gated_fraction * 100.0) +
-                    format("  CPU %.1f%%  %.1f ms/pair", s.cpu_time_pct, s.processing_ms));
+    lines.push_back(stringPrintf("  vehicle  %s  CAN age %s  CAN errors %lld  gated %.1f%%",
+                                 s.vehicle_state.c_str(), canAgeText(s.can_age_ms).c_str(),
+                                 static_cast<long long>(s.can_errors), s.gated_fraction * 100.0) +
+                    stringPrintf("  CPU %.1f%%  %.1f ms/pair", s.cpu_time_pct, s.processing_ms));
   } else {
     lines.push_back("  camera   (no status yet)");
   }
@@ -277,8 +266,8 @@ std::string renderCameraBlock(const CameraView& view, int64_t now_ns, const Rend
     std::string rej = "  rejected";
     const size_t n = std::min(e.rejection_reason.size(), e.rejection_count.size());
     for (size_t i = 0; i < n; ++i)
-      rej += format(" %s %lld", e.rejection_reason[i].c_str(),
-                    static_cast<long long>(e.rejection_count[i]));
+      rej += stringPrintf(" %s %lld", e.rejection_reason[i].c_str(),
+                          static_cast<long long>(e.rejection_count[i]));
     lines.push_back(rej);
   }
 
@@ -291,12 +280,12 @@ std::string renderSnapshot(const MonitorModel& model, int64_t now_ns, const Rend
   const std::string eol = opts.redraw ? "\x1b[K\n" : "\n";
   std::string out = opts.redraw ? "\x1b[H" : "";
   const std::string url = opts.url.empty() ? "LCM default URL" : opts.url;
-  out += format("vcalib monitor  %s  %zu camera(s)", url.c_str(), model.cameras().size());
+  out += stringPrintf("vcalib monitor  %s  %zu camera(s)", url.c_str(), model.cameras().size());
   if (!model.cameraFilter().empty()) out += "  (camera " + model.cameraFilter() + ")";
   if (model.decodeErrors() > 0)
-    out += colour(format("  %lld undecodable message(s), last on %s",
-                         static_cast<long long>(model.decodeErrors()),
-                         model.lastDecodeErrorChannel().c_str()),
+    out += colour(stringPrintf("  %lld undecodable message(s), last on %s",
+                               static_cast<long long>(model.decodeErrors()),
+                               model.lastDecodeErrorChannel().c_str()),
                   kYellow, opts.ansi);
   out += eol;
   if (model.cameras().empty()) {
@@ -318,23 +307,25 @@ std::string renderCameraLine(const CameraView& view, int64_t now_ns, double stal
   std::string out = view.camera.empty() ? "(unnamed)" : view.camera;
   if (view.extrinsics) {
     const extrinsics_t& e = *view.extrinsics;
-    out += format(" status=%s progress=%.1f%% yaw=%.2f pitch=%.2f roll=%.2f",
-                  statusName(e.status).c_str(), e.progress_pct, e.yaw_deg, e.pitch_deg, e.roll_deg);
-    out += e.height_valid && std::isfinite(e.height_m) ? format(" height=%.3f", e.height_m)
+    out += stringPrintf(" status=%s progress=%.1f%% yaw=%.2f pitch=%.2f roll=%.2f",
+                        statusName(e.status).c_str(), e.progress_pct, e.yaw_deg, e.pitch_deg,
+                        e.roll_deg);
+    out += e.height_valid && std::isfinite(e.height_m) ? stringPrintf(" height=%.3f", e.height_m)
                                                        : std::string(" height=unknown");
-    out += format(" spread=%.2f/%.2f/%.2f drift=%.2f(%s)", e.spread_deg[0], e.spread_deg[1],
-                  e.spread_deg[2], e.drift_deg, driftLevelName(e.drift_level).c_str());
+    out += stringPrintf(" spread=%.2f/%.2f/%.2f drift=%.2f(%s)", e.spread_deg[0], e.spread_deg[1],
+                        e.spread_deg[2], e.drift_deg, driftLevelName(e.drift_level).c_str());
   } else {
     out += " status=no-extrinsics";
   }
   if (view.status) {
     const status_t& s = *view.status;
-    out += format(" fps=%.1f dropped=%lld can_age_ms=%.0f gated=%.1f%% cpu=%.1f%%", s.frame_rate_hz,
-                  static_cast<long long>(s.frames_dropped + s.frames_queue_dropped), s.can_age_ms,
-                  s.gated_fraction * 100.0, s.cpu_time_pct);
+    out += stringPrintf(" fps=%.1f dropped=%lld can_age_ms=%.0f gated=%.1f%% cpu=%.1f%%",
+                        s.frame_rate_hz,
+                        static_cast<long long>(s.frames_dropped + s.frames_queue_dropped),
+                        s.can_age_ms, s.gated_fraction * 100.0, s.cpu_time_pct);
   }
   const double age = ageSeconds(view, now_ns);
-  if (age >= 0) out += format(" age=%.1fs", age);
+  if (age >= 0) out += stringPrintf(" age=%.1fs", age);
   const std::vector<std::string> issues = healthIssues(view, now_ns, stale_after_s);
   if (issues.empty()) {
     out += " health=OK";

@@ -1,11 +1,11 @@
 // --viz pictures: frame-pair overlays (tracks, road features, horizon, lanes) and convergence
 // plots.
 #include "daemon/viz.h"
+#include "drivers/string_format.h"
 
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <cstdarg>
 #include <cstdio>
 
 #include <Eigen/Core>
@@ -18,17 +18,6 @@ namespace {
 
 constexpr int kShift = 4;  // sub-pixel bits for cv drawing
 constexpr double kShiftScale = 1 << kShift;
-
-std::string format(const char* fmt, ...) __attribute__((format(printf, 1, 2)));
-std::string format(const char* fmt, ...) {
-  char buf[256];
-  va_list args;
-  va_start(args, fmt);
-  const int n = std::vsnprintf(buf, sizeof(buf), fmt, args);
-  va_end(args);
-  if (n < 0) return {};
-  return std::string(buf, static_cast<size_t>(std::min<int>(n, sizeof(buf) - 1)));
-}
 
 bool finite(const Eigen::Vector2d& p) {
   return std::isfinite(p.x()) && std::isfinite(p.y());
@@ -245,19 +234,19 @@ cv::Mat drawPairViz(const Frame& cur, const PairDiagnostics& diag, const Calibra
       const size_t nf = std::min(diag.flow_prev_px.size(), diag.flow_cur_px.size());
       const size_t nr = std::min(diag.road_prev_px.size(), diag.road_cur_px.size());
       std::vector<std::vector<TextSegment>> lines;
-      lines.push_back({{format("t %.3f s  %s  progress %.0f%%", cur.t_ns * 1e-9,
-                               toString(cal.status), cal.progress_pct),
+      lines.push_back({{stringPrintf("t %.3f s  %s  progress %.0f%%", cur.t_ns * 1e-9,
+                                     toString(cal.status), cal.progress_pct),
                         white}});
-      lines.push_back({{format("yaw %+.2f  pitch %+.2f  roll %+.2f deg", cal.mount.yaw_deg,
-                               cal.mount.pitch_deg, cal.mount.roll_deg),
+      lines.push_back({{stringPrintf("yaw %+.2f  pitch %+.2f  roll %+.2f deg", cal.mount.yaw_deg,
+                                     cal.mount.pitch_deg, cal.mount.roll_deg),
                         white}});
-      lines.push_back(
-          {{cal.height_m ? format("height %.3f m", *cal.height_m)
-                         : format("height unknown (lanes drawn for %.2f m)", opt.assumed_height_m),
-            white}});
-      lines.push_back({{format("spread %.2f %.2f %.2f deg  measurements %lld", cal.spread_deg.x(),
-                               cal.spread_deg.y(), cal.spread_deg.z(),
-                               static_cast<long long>(cal.measurements)),
+      lines.push_back({{cal.height_m ? stringPrintf("height %.3f m", *cal.height_m)
+                                     : stringPrintf("height unknown (lanes drawn for %.2f m)",
+                                                    opt.assumed_height_m),
+                        white}});
+      lines.push_back({{stringPrintf("spread %.2f %.2f %.2f deg  measurements %lld",
+                                     cal.spread_deg.x(), cal.spread_deg.y(), cal.spread_deg.z(),
+                                     static_cast<long long>(cal.measurements)),
                         white}});
       lines.push_back(
           {{diag.measurement_ok
@@ -265,8 +254,8 @@ cv::Mat drawPairViz(const Frame& cur, const PairDiagnostics& diag, const Calibra
                 : "pair rejected: " + (diag.rejection.empty() ? std::string("-") : diag.rejection),
             diag.measurement_ok ? viz_colours::kInlier : viz_colours::kOutlier}});
       lines.push_back(
-          {{format("tracks %zu (%d inliers)  road %zu (%d inliers)", nf,
-                   countTrue(diag.flow_inlier, nf), nr, countTrue(diag.road_inlier, nr)),
+          {{stringPrintf("tracks %zu (%d inliers)  road %zu (%d inliers)", nf,
+                         countTrue(diag.flow_inlier, nf), nr, countTrue(diag.road_inlier, nr)),
             white}});
       lines.push_back({{"inlier ", viz_colours::kInlier},
                        {"outlier ", viz_colours::kOutlier},
@@ -338,7 +327,7 @@ cv::Scalar statusColour(CalibrationStatus s) {
 
 std::string tickLabel(double v, double step) {
   const int decimals = std::clamp(static_cast<int>(-std::floor(std::log10(step) + 1e-9)), 0, 6);
-  return format("%.*f", decimals, v);
+  return stringPrintf("%.*f", decimals, v);
 }
 
 void dashedLine(cv::Mat& img, cv::Point2d a, cv::Point2d b, const cv::Scalar& colour) {

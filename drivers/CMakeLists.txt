@@ -1,5 +1,5 @@
 # vcalib_drivers: hardware and file I/O, one sub-library per folder, aggregated as vcalib_drivers.
-add_library(vcalib_base STATIC ${CMAKE_CURRENT_SOURCE_DIR}/log.cpp)
+add_library(vcalib_base STATIC ${CMAKE_CURRENT_SOURCE_DIR}/log.cpp ${CMAKE_CURRENT_SOURCE_DIR}/string_format.cpp)
 target_include_directories(vcalib_base PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(vcalib_base PUBLIC Threads::Threads)
 
