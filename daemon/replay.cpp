@@ -24,6 +24,7 @@
 #include "drivers/output/lcm_publisher.h"
 #include "drivers/recorded/image_folder_source.h"
 #include "drivers/recorded/motion_csv.h"
+#include "drivers/recorded/recorded_drive.h"
 #include "drivers/recorded/video_file_source.h"
 
 namespace vcalib {
@@ -107,6 +108,21 @@ class Progress {
   std::chrono::steady_clock::time_point last_{};
 };
 
+// A KITTI odometry sequence or raw drive folder (the layouts openRecordedDrive detects).
+bool isKittiDrive(const std::string& dir) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path root(dir);
+  if (!fs::is_directory(root, ec)) return false;
+  if (fs::is_directory(root / "oxts", ec)) return true;
+  for (const char* d : {"image_00", "image_01", "image_02", "image_03"})
+    if (fs::is_directory(root / d / "data", ec)) return true;
+  if (!fs::is_regular_file(root / "calib.txt", ec)) return false;
+  for (const char* d : {"image_0", "image_1", "image_2", "image_3", "image_l", "image_r"})
+    if (fs::is_directory(root / d, ec)) return true;
+  return false;
+}
+
 bool replayImpl(const ReplayOptions& a, Failure* failure) {
   DaemonConfig config;
   std::string why;
@@ -118,9 +134,29 @@ bool replayImpl(const ReplayOptions& a, Failure* failure) {
   std::unique_ptr<SimDrive> sim;
   const int inputs = !a.frames_dir.empty() + !a.video.empty() + !a.kitti.empty();
   if (inputs > 1) FAIL_WITH(64, "give at most one of --frames, --video, --kitti");
-  if (!a.kitti.empty())
-    FAIL_WITH(64, "--kitti is not supported yet: use --frames and --motion-csv");
-  if (!a.frames_dir.empty()) {
+  // A KITTI drive brings its own intrinsics and vehicle motion (poses.txt or oxts/).
+  std::optional<CameraModel> kitti_camera;
+  std::vector<VehicleSample> kitti_vehicle;
+  if (!a.kitti.empty()) {
+    if (!isKittiDrive(a.kitti))
+      FAIL_WITH(66, a.kitti +
+                        ": not a KITTI drive: expected an odometry sequence (calib.txt and "
+                        "image_0/ or image_l/) or a raw drive (image_0X/data/ or oxts/)");
+    recorded::RecordedDriveOptions o;
+    o.intrinsics_path = config.intrinsics_path;  // the configuration's intrinsics win
+    recorded::RecordedDrive drive;
+    if (!recorded::openRecordedDrive(a.kitti, o, &drive, &why)) FAIL_WITH(66, why);
+    if (!drive.camera)
+      FAIL_WITH(66, a.kitti + ": no intrinsics (no calib file found and no intrinsics: key)");
+    VCALIB_LOG_INFO(
+        kLog, "%s: %lld frames, intrinsics from %s, %zu vehicle samples", drive.description.c_str(),
+        static_cast<long long>(drive.frames->frameCount().value_or(-1)),
+        config.intrinsics_path.empty() ? "the calib file" : config.intrinsics_path.c_str(),
+        drive.vehicle.size());
+    kitti_camera = drive.camera;
+    kitti_vehicle = std::move(drive.vehicle);
+    source = std::move(drive.frames);
+  } else if (!a.frames_dir.empty()) {
     recorded::ImageFolderOptions o;
     o.fixed_fps = config.camera.fps;
     auto s = std::make_unique<recorded::ImageFolderSource>(a.frames_dir, o);
@@ -143,6 +179,8 @@ bool replayImpl(const ReplayOptions& a, Failure* failure) {
       FAIL_WITH(kExitConfig, "vehicle: " + why);
   } else {
     if (!loadVehicle(a, config, &vehicle, failure)) return false;
+    if (kitti_camera && a.motion_csv.empty() && a.can_log.empty())
+      vehicle = std::move(kitti_vehicle);
   }
   const bool sim_vehicle =
       sim && vehicle.empty() && config.vehicle.source == VehicleConfig::Source::kSim;
@@ -152,7 +190,10 @@ bool replayImpl(const ReplayOptions& a, Failure* failure) {
   }
 
   CameraModel camera;
-  if (!loadCameraModel(config, &camera, &why)) FAIL_WITH(kExitConfig, why);
+  if (kitti_camera)
+    camera = *kitti_camera;
+  else if (!loadCameraModel(config, &camera, &why))
+    FAIL_WITH(kExitConfig, why);
   std::unique_ptr<Pipeline> pipeline = makePipeline(config, camera, &why);
   if (!pipeline) FAIL_WITH(kExitConfig, why);
 

@@ -15,7 +15,7 @@ void addReplayCommand(CLI::App& app) {
   sub->add_option("--config", args->config, "vcalibd configuration (YAML)")->required();
   sub->add_option("--frames", args->frames_dir, "folder of images (+ timestamps.txt)");
   sub->add_option("--video", args->video, "video file");
-  sub->add_option("--kitti", args->kitti, "KITTI odometry sequence folder");
+  sub->add_option("--kitti", args->kitti, "KITTI odometry sequence or raw drive folder");
   sub->add_option("--can-log", args->can_log, "candump -l log (decoded with vehicle.dbc)");
   sub->add_option("--motion-csv", args->motion_csv, "CSV t, speed_m_s, yaw_rate_rad_s");
   sub->add_option("--output", args->output, "result JSON")->required();
