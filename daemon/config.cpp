@@ -179,6 +179,7 @@ void parseCamera(Ctx* ctx, Map m, CameraConfig* c) {
   check(ctx, sim, "seed", seed >= 0, "must be >= 0");
   c->sim_seed = static_cast<uint64_t>(seed);
   sim.boolean("realtime", &c->sim_realtime);
+  sim.boolean("prerender", &c->sim_prerender);
   sim.finish();
   m.finish();
 }
@@ -483,6 +484,13 @@ bool loadConfigFile(const std::string& path, DaemonConfig* config, std::string* 
   text << in.rdbuf();
   const std::string dir = std::filesystem::path(path).parent_path().string();
   return parseConfig(text.str(), path, dir.empty() ? "." : dir, config, why);
+}
+
+std::string effectiveStateDirectory(const StateConfig& state, const char* state_directory_env) {
+  if (!state.directory.empty()) return state.directory;
+  if (state_directory_env == nullptr) return "";
+  const std::string env(state_directory_env);
+  return env.substr(0, env.find(':'));
 }
 
 }  // namespace vcalib

@@ -34,6 +34,7 @@ struct CameraConfig {
   double sim_duration_s = 40.0;        ///< length of the simulated drive, s (sim:)
   uint64_t sim_seed = 1;               ///< simulator seed (sim:)
   bool sim_realtime = false;           ///< pace the simulator at fps (else as fast as possible)
+  bool sim_prerender = false;  ///< render the whole drive into memory before READY (benchmarks)
 };
 
 /// `vehicle:` — where speed and yaw rate come from.
@@ -89,5 +90,10 @@ bool parseConfig(const std::string& yaml_text, const std::string& file_name,
                  const std::string& base_dir, DaemonConfig* config, std::string* why);
 /// Reads and parses a configuration file (relative paths relative to the file's folder).
 bool loadConfigFile(const std::string& path, DaemonConfig* config, std::string* why);
+
+/// The state directory in effect: state.directory when configured, else the first entry of
+/// `state_directory_env` (the value of $STATE_DIRECTORY, which systemd's StateDirectory= sets;
+/// colon-separated when there are several; null or empty: none), else "" (no persistence).
+std::string effectiveStateDirectory(const StateConfig& state, const char* state_directory_env);
 
 }  // namespace vcalib

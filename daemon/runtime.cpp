@@ -11,6 +11,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <mutex>
 #include <thread>
 #include <vector>
@@ -105,11 +106,14 @@ class Daemon {
   std::atomic<bool> status_changed_{false};
   std::atomic<int> fatal_exit_{0};
   Heartbeat hb_capture_, hb_can_, hb_processing_;
-  std::atomic<int64_t> newest_arrival_ns_{-1};  ///< monotonic arrival of the newest fed frame
+  std::vector<Frame> prerendered_;               ///< camera.sim.prerender: the whole drive
+  std::atomic<int64_t> sim_clock_offset_ns_{0};  ///< realtime sim: monotonic = frame t_ns + this
+  std::vector<int64_t> fed_frame_mono_ns_;       ///< fed since the last publish (pipeline lock)
   std::atomic<int64_t> sim_frame_index_{0};
   std::atomic<double> render_cpu_s_{0.0};
   std::atomic<int64_t> can_frames_{0}, can_errors_{0}, newest_sample_mono_ns_{-1};
-  std::vector<double> latency_ms_;
+  std::vector<double> latency_ms_;         ///< frame timestamp -> publish, every fed frame
+  std::vector<double> latency_newest_ms_;  ///< same for the newest fed frame of each publish
   // Publishing period state.
   int64_t last_publish_ns_ = 0;
   int64_t last_frames_ = 0;
@@ -129,8 +133,13 @@ int Daemon::setUp() {
     VCALIB_LOG_ERROR(kLog, "%s: %s", config_.source_file.c_str(), why.c_str());
     return kExitConfig;
   }
-  if (!config_.state.directory.empty()) {
-    store_ = std::make_unique<StateStore>(config_.state.directory, config_.camera.name);
+  const std::string state_dir =
+      effectiveStateDirectory(config_.state, std::getenv("STATE_DIRECTORY"));
+  if (config_.state.directory.empty() && !state_dir.empty())
+    VCALIB_LOG_NOTICE(kLog, "state.directory not configured: using $STATE_DIRECTORY %s",
+                      state_dir.c_str());
+  if (!state_dir.empty()) {
+    store_ = std::make_unique<StateStore>(state_dir, config_.camera.name);
     PersistedState s;
     switch (store_->load(&s, &why)) {
       case StateStore::LoadResult::kMissing:
@@ -183,6 +192,18 @@ int Daemon::setUp() {
       VCALIB_LOG_ERROR(kLog, "vehicle: %s", why.c_str());
       return kExitConfig;
     }
+    if (config_.camera.sim_prerender) {
+      const double cpu0 = cpuSeconds(CLOCK_THREAD_CPUTIME_ID);
+      size_t bytes = 0;
+      prerendered_.reserve(static_cast<size_t>(sim_->frameCount()));
+      for (int64_t i = 0; i < sim_->frameCount(); ++i) {
+        prerendered_.push_back(sim_->render(i));
+        bytes += prerendered_.back().gray.total() * prerendered_.back().gray.elemSize();
+      }
+      VCALIB_LOG_NOTICE(kLog, "pre-rendered %zu frames (%zu MiB) in %.1f s CPU",
+                        prerendered_.size(), bytes >> 20,
+                        cpuSeconds(CLOCK_THREAD_CPUTIME_ID) - cpu0);
+    }
   } else {
     V4L2CameraOptions o;
     o.device = config_.camera.device;
@@ -228,8 +249,9 @@ void Daemon::captureThread() {
     for (int64_t i = 0; i < sim_->frameCount() && !stop_; ++i) {
       hb_capture_.beat();
       const double cpu0 = cpuSeconds(CLOCK_THREAD_CPUTIME_ID);
-      Frame f = sim_->render(i);
+      Frame f = prerendered_.empty() ? sim_->render(i) : std::move(prerendered_[i]);
       render_cpu_s_ = render_cpu_s_ + (cpuSeconds(CLOCK_THREAD_CPUTIME_ID) - cpu0);
+      if (i == 0) sim_clock_offset_ns_ = start - f.t_ns;  // frame i is due at start + i period
       if (config_.vehicle.source == VehicleConfig::Source::kSim) {
         const int64_t t0 = i == 0 ? f.t_ns - 1'000'000'000 : prev_t;
         for (const VehicleSample& s : sim_->vehicleSamples(t0, f.t_ns + 1)) inbox_.push(s);
@@ -294,11 +316,15 @@ void Daemon::processingThread() {
       if (queue_.closed() && queue_.size() == 0) break;
       continue;
     }
-    const int64_t arrival = monotonicNs();
+    // The frame's timestamp on CLOCK_MONOTONIC: V4L2 timestamps are; a paced simulator frame is
+    // due at its drive time plus the start offset; an unpaced one counts from its arrival here.
+    const int64_t frame_mono_ns = camera_source_                ? f.t_ns
+                                  : config_.camera.sim_realtime ? f.t_ns + sim_clock_offset_ns_
+                                                                : monotonicNs();
     std::lock_guard<std::mutex> lock(pipeline_mutex_);
     for (const VehicleSample& s : inbox_.take()) pipeline_->addVehicleSample(s);
     const FrameResult& r = pipeline_->addFrame(f);
-    if (r.fed) newest_arrival_ns_ = arrival;
+    if (r.fed) fed_frame_mono_ns_.push_back(frame_mono_ns);
     if (r.status_changed || r.drift_level_changed) status_changed_ = true;
   }
   processing_done_ = true;
@@ -321,8 +347,10 @@ void Daemon::publish(int64_t now_ns) {
   Calibration cal;
   ExtrinsicsExtras extras;
   HealthReport h;
+  std::vector<int64_t> fed_frames_mono_ns;
   {
     std::lock_guard<std::mutex> lock(pipeline_mutex_);
+    fed_frames_mono_ns.swap(fed_frame_mono_ns_);
     cal = pipeline_->calibration();
     extras = pipeline_->extras();
     const PipelineCounters& n = pipeline_->counters();
@@ -360,8 +388,12 @@ void Daemon::publish(int64_t now_ns) {
   h.can_frames = can_frames_;
   h.can_errors = can_errors_;
   lcm_->publishStatus(toStatusMessage(h));
-  const int64_t arrival = newest_arrival_ns_.exchange(-1);
-  if (arrival >= 0) latency_ms_.push_back(static_cast<double>(now_ns - arrival) * 1e-6);
+  const int64_t published_ns = monotonicNs();
+  for (const int64_t t : fed_frames_mono_ns)
+    latency_ms_.push_back(static_cast<double>(published_ns - t) * 1e-6);
+  if (!fed_frames_mono_ns.empty())
+    latency_newest_ms_.push_back(static_cast<double>(published_ns - fed_frames_mono_ns.back()) *
+                                 1e-6);
   if (gpio_calibrated_) gpio_calibrated_->set(cal.status == CalibrationStatus::kCalibrated);
   if (gpio_alarm_) gpio_alarm_->set(extras.drift_level == DriftLevel::kAlarm);
   sd_notifyf(0, "STATUS=%s", h.summary.c_str());
@@ -432,6 +464,7 @@ int Daemon::run() {
   const int64_t publish_period = static_cast<int64_t>(1e9 / config_.output.publish_rate_hz);
   const int64_t save_period = static_cast<int64_t>(config_.state.save_interval_s * 1e9);
   const int64_t t_start = monotonicNs();
+  const double cpu_start_s = cpuSeconds(CLOCK_PROCESS_CPUTIME_ID);  // after set-up (pre-render)
   last_publish_ns_ = t_start;
   int64_t next_publish = t_start + publish_period, next_save = t_start + save_period;
   int64_t next_progress = t_start + 1'000'000'000;
@@ -489,17 +522,22 @@ int Daemon::run() {
   lcm_->close();
   rusage ru{};
   getrusage(RUSAGE_SELF, &ru);
-  std::sort(latency_ms_.begin(), latency_ms_.end());
+  auto quantile = [](std::vector<double> v, double q) {
+    if (v.empty()) return -1.0;
+    std::sort(v.begin(), v.end());
+    return v[std::min(v.size() - 1, static_cast<size_t>(q * static_cast<double>(v.size())))];
+  };
   const double wall_s = static_cast<double>(monotonicNs() - t_start) * 1e-9;
-  const double cpu_s = cpuSeconds(CLOCK_PROCESS_CPUTIME_ID);
+  const double cpu_s = cpuSeconds(CLOCK_PROCESS_CPUTIME_ID) - cpu_start_s;
   VCALIB_LOG_NOTICE(kLog,
                     "run: %.1f s wall, CPU %.1f s (%.0f%% of one core; simulator rendering %.1f s "
-                    "of it), peak RSS %ld MiB, frame->publish latency median %.0f ms, queue "
-                    "drops %lld",
+                    "of it), peak RSS %ld MiB, frame timestamp -> LCM publish latency: every fed "
+                    "frame median %.0f p95 %.0f ms (%zu), newest per publish median %.0f p95 "
+                    "%.0f ms, queue drops %lld",
                     wall_s, cpu_s, 100.0 * cpu_s / std::max(wall_s, 1e-9), render_cpu_s_.load(),
-                    ru.ru_maxrss / 1024,
-                    latency_ms_.empty() ? -1.0 : latency_ms_[latency_ms_.size() / 2],
-                    static_cast<long long>(queue_.dropped()));
+                    ru.ru_maxrss / 1024, quantile(latency_ms_, 0.5), quantile(latency_ms_, 0.95),
+                    latency_ms_.size(), quantile(latency_newest_ms_, 0.5),
+                    quantile(latency_newest_ms_, 0.95), static_cast<long long>(queue_.dropped()));
   if (options_.print_progress) printFinal();
   return exit_code;
 }
