@@ -136,8 +136,9 @@ output: {lcm_url: "memq://", publish_rate_hz: 4}
 
 TEST(ReplayKitti, NotAKittiFolderIsAnInputError) {
   const std::string dir = test::scratchDir();
-  std::ofstream(dir + "/c.yaml") << "camera: {name: t, source: \"sim:front\"}\n"
-                                << "mounting: {yaw_deg: 0, pitch_deg: 0, roll_deg: 0, height_m: 1.5}\n";
+  std::ofstream(dir + "/c.yaml")
+      << "camera: {name: t, source: \"sim:front\"}\n"
+      << "mounting: {yaw_deg: 0, pitch_deg: 0, roll_deg: 0, height_m: 1.5}\n";
   std::filesystem::create_directories(dir + "/frames");
   ReplayOptions o;
   o.config = dir + "/c.yaml";
@@ -204,8 +205,8 @@ output: {lcm_url: "memq://", publish_rate_hz: 4}
     c << "S_00: " << cam.width << " " << cam.height << "\n";
     c << "K_00: " << fmt("%.9e", cam.fx) << " 0 " << fmt("%.9e", cam.cx) << " 0 "
       << fmt("%.9e", cam.fy) << " " << fmt("%.9e", cam.cy) << " 0 0 1\n";
-    c << "D_00: " << fmt("%.9e", cam.k1) << " " << fmt("%.9e", cam.k2) << " "
-      << fmt("%.9e", cam.p1) << " " << fmt("%.9e", cam.p2) << " " << fmt("%.9e", cam.k3) << "\n";
+    c << "D_00: " << fmt("%.9e", cam.k1) << " " << fmt("%.9e", cam.k2) << " " << fmt("%.9e", cam.p1)
+      << " " << fmt("%.9e", cam.p2) << " " << fmt("%.9e", cam.k3) << "\n";
     c << "S_rect_00: 1.000000e+01 1.000000e+01\n";  // another size: must not be chosen
     c << "P_rect_00: 1 0 5 0 0 1 5 0 0 0 1 0\n";
   }
@@ -227,7 +228,8 @@ output: {lcm_url: "memq://", publish_rate_hz: 4}
   ASSERT_TRUE(r["height_m"].is_number());
   EXPECT_NEAR(r["height_m"].get<double>(), truth.height_m, 0.03 * truth.height_m);
   // Recording clock: KITTI date-time (UTC) of the last frame.
-  const double t_last = 1317042145.0 + static_cast<double>(drive.render(drive.frameCount() - 1).t_ns) * 1e-9;
+  const double t_last =
+      1317042145.0 + static_cast<double>(drive.render(drive.frameCount() - 1).t_ns) * 1e-9;
   EXPECT_NEAR(r["timeline"].back()["t"].get<double>(), t_last, 1e-5);
 }
 

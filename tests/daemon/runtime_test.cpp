@@ -40,8 +40,9 @@ class NotifySocket {
     sockaddr_un a{};
     a.sun_family = AF_UNIX;
     std::memcpy(a.sun_path + 1, name_.c_str() + 1, name_.size() - 1);  // sun_path[0] = 0
-    ok_ = fd_ >= 0 && bind(fd_, reinterpret_cast<sockaddr*>(&a),
-                           static_cast<socklen_t>(offsetof(sockaddr_un, sun_path) + name_.size())) == 0;
+    ok_ = fd_ >= 0 &&
+          bind(fd_, reinterpret_cast<sockaddr*>(&a),
+               static_cast<socklen_t>(offsetof(sockaddr_un, sun_path) + name_.size())) == 0;
   }
   ~NotifySocket() {
     if (fd_ >= 0) close(fd_);
@@ -65,7 +66,21 @@ class NotifySocket {
     }
     return false;
   }
-  const std::vector<std::string>& messages() const { return messages_; }
+  /// Reads every datagram already queued (a full queue would block the daemon's sd_notify).
+  void drain() {
+    char buf[4096];
+    for (;;) {
+      const ssize_t n = recv(fd_, buf, sizeof buf, MSG_DONTWAIT);
+      if (n <= 0) return;
+      messages_.emplace_back(buf, static_cast<size_t>(n));
+    }
+  }
+  /// Whether any datagram so far starts with `prefix`.
+  bool received(const std::string& prefix) const {
+    for (const auto& m : messages_)
+      if (m.rfind(prefix, 0) == 0) return true;
+    return false;
+  }
 
  private:
   static inline int count_ = 0;
@@ -95,10 +110,13 @@ pid_t startDaemon(const std::string& config_path, const std::string& notify_sock
   _exit(runDaemon(config, RuntimeOptions{}));
 }
 
-// Waits for the child to exit; its exit code, or -1 on timeout (then it is killed).
-int waitExit(pid_t pid, std::chrono::milliseconds timeout, double* waited_s = nullptr) {
+// Waits for the child to exit, reading its notifications meanwhile; its exit code, or -1 on
+// timeout (then it is killed).
+int waitExit(pid_t pid, NotifySocket* notify, std::chrono::milliseconds timeout,
+             double* waited_s = nullptr) {
   const auto t0 = Clock::now();
   while (Clock::now() - t0 < timeout) {
+    notify->drain();
     int status = 0;
     if (waitpid(pid, &status, WNOHANG) == pid) {
       if (waited_s) *waited_s = std::chrono::duration<double>(Clock::now() - t0).count();
@@ -135,12 +153,14 @@ std::string config(double duration_s, bool realtime, const std::string& state_di
                    const std::string& lcm_log) {
   std::string c = R"(
 camera: {name: rt, source: "sim:front", width: 320, height: 240, fps: 30,
-         sim: {duration_s: )" + std::to_string(duration_s) +
-                  ", realtime: " + (realtime ? "true" : "false") + R"(}}
+         sim: {duration_s: )" +
+                  std::to_string(duration_s) + ", realtime: " + (realtime ? "true" : "false") +
+                  R"(}}
 mounting: {yaw_deg: 1.0, pitch_deg: 3.5, roll_deg: -0.5, height_m: 1.3}
 vehicle: {source: "sim:"}
 gating: {max_yaw_rate_deg_s: 0.6}
-output: {lcm_url: "file://)" + lcm_log + R"(?mode=w", publish_rate_hz: 4}
+output: {lcm_url: "file://)" +
+                  lcm_log + R"(?mode=w", publish_rate_hz: 4}
 log_level: warning
 )";
   if (!state_dir.empty()) c += "state: {directory: " + state_dir + ", save_interval_s: 60}\n";
@@ -175,7 +195,8 @@ TEST(Runtime, ReadyPublishesStopsOnSigtermAndRestoresCalibrated) {
   const pid_t run1 = startDaemon(dir + "/run1.yaml", notify1.name(), "");
   ASSERT_GT(run1, 0);
   EXPECT_TRUE(notify1.waitFor("READY=1", std::chrono::seconds(10)));
-  ASSERT_EQ(waitExit(run1, std::chrono::seconds(40)), 0);
+  ASSERT_EQ(waitExit(run1, &notify1, std::chrono::seconds(40)), 0);
+  EXPECT_TRUE(notify1.received("STATUS=calibrated")) << "no STATUS= line saying calibrated";
   int status_messages = 0;
   const auto ext1 = readExtrinsics(dir + "/run1.lcm", &status_messages);
   ASSERT_FALSE(ext1.empty());
@@ -186,7 +207,7 @@ TEST(Runtime, ReadyPublishesStopsOnSigtermAndRestoresCalibrated) {
   ASSERT_TRUE(loadConfigFile(dir + "/run1.yaml", &c1, &why)) << why;
   const int64_t frames1 = SimDrive(c1.camera).frameCount();
   EXPECT_NEAR(static_cast<double>(frames1), 150.0, 1.0);  // 5 s at 30 fps
-  EXPECT_EQ(ext1.back().frames, frames1);                  // none dropped
+  EXPECT_EQ(ext1.back().frames, frames1);                 // none dropped
   StateStore store(state_dir, "rt");
   PersistedState saved1;
   ASSERT_EQ(store.load(&saved1, &why), StateStore::LoadResult::kLoaded) << why;
@@ -200,10 +221,14 @@ TEST(Runtime, ReadyPublishesStopsOnSigtermAndRestoresCalibrated) {
   const pid_t run2 = startDaemon(dir + "/run2.yaml", notify2.name(), state_dir + ":/nonexistent");
   ASSERT_GT(run2, 0);
   ASSERT_TRUE(notify2.waitFor("READY=1", std::chrono::seconds(10)));
-  std::this_thread::sleep_for(std::chrono::milliseconds(800));  // 3 publishes at 4 Hz
+  const auto t_ready = Clock::now();
+  while (Clock::now() - t_ready < std::chrono::milliseconds(800)) {  // 3 publishes at 4 Hz
+    notify2.drain();
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
   ASSERT_EQ(kill(run2, SIGTERM), 0);
   double stop_s = 0;
-  EXPECT_EQ(waitExit(run2, std::chrono::seconds(5), &stop_s), 0);
+  EXPECT_EQ(waitExit(run2, &notify2, std::chrono::seconds(5), &stop_s), 0);
   EXPECT_LT(stop_s, 1.0);
   const auto ext2 = readExtrinsics(dir + "/run2.lcm", &status_messages);
   ASSERT_GE(ext2.size(), 2u);
