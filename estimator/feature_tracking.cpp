@@ -25,6 +25,9 @@ bool TrackerOptions::isValid(std::string* why) const {
   if (!(epsilon_px > 0)) return fail("tracker.epsilon_px must be > 0");
   if (!(max_error > 0)) return fail("tracker.max_error must be > 0");
   if (!(min_eig_threshold > 0)) return fail("tracker.min_eig_threshold must be > 0");
+  if (method != Method::kKlt && method != Method::kBlockMatching)
+    return fail("tracker.method: klt or block_matching");
+  if (method == Method::kBlockMatching && !block_matching.isValid(why)) return false;
   return true;
 }
 
@@ -57,7 +60,10 @@ std::vector<cv::Point2f> detectCorners(const cv::Mat& gray, const TrackerOptions
   return out;
 }
 
-FeatureTracker::FeatureTracker(const TrackerOptions& options) : options_(options) {}
+FeatureTracker::FeatureTracker(const TrackerOptions& options)
+    : options_(options),
+      block_matcher_(options.block_matching, options.max_corners, options.grid_cols,
+                     options.grid_rows, options.border_px) {}
 
 const std::vector<cv::Mat>& FeatureTracker::pyramid(const Frame& f, std::vector<cv::Mat>* storage) {
   // The current frame of the last pair is usually the previous frame of this one.
@@ -72,6 +78,10 @@ const std::vector<cv::Mat>& FeatureTracker::pyramid(const Frame& f, std::vector<
 
 Tracks FeatureTracker::track(const Frame& prev, const Frame& cur, const FlowPrediction& predict) {
   Tracks out;
+  if (options_.method == TrackerOptions::Method::kBlockMatching) {
+    block_matcher_.match(prev, cur, predict, &out.prev_px, &out.cur_px);
+    return out;
+  }
   const std::vector<cv::Mat>& pyr_prev = pyramid(prev, &pyr_tmp_);
   // Corners on a coarser pyramid level (FAST cost / 4 per level); KLT refines them at full
   // resolution. With derivatives the pyramid interleaves images and derivatives.

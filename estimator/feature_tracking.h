@@ -9,6 +9,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "estimator/block_matcher.h"
 #include "estimator/types.h"
 
 namespace vcalib {
@@ -27,6 +28,11 @@ struct TrackerOptions {
   double epsilon_px = 0.03;         ///< KLT convergence, px
   double max_error = 30.0;          ///< KLT mean absolute residual per pixel, grey levels
   double min_eig_threshold = 1e-3;  ///< KLT minimum eigenvalue (cv::calcOpticalFlowPyrLK)
+  /// kKlt: FAST + pyramidal KLT (the fields above); kBlockMatching: Shi-Tomasi + SAD
+  /// (block_matching; shares max_corners, grid_cols, grid_rows, border_px).
+  enum class Method { kKlt, kBlockMatching };
+  Method method = Method::kKlt;
+  BlockMatchOptions block_matching;  ///< used by Method::kBlockMatching only
 
   bool isValid(std::string* why) const;
 };
@@ -54,6 +60,7 @@ class FeatureTracker {
   const std::vector<cv::Mat>& pyramid(const Frame& f, std::vector<cv::Mat>* storage);
 
   TrackerOptions options_;
+  BlockMatcher block_matcher_;  // Method::kBlockMatching
   std::vector<cv::Mat> pyr_last_, pyr_tmp_, pyr_cur_;
   int64_t last_t_ns_ = -1;
   uint64_t last_seq_ = 0;
