@@ -42,7 +42,7 @@ const Drive& drive(int width, int height) {
   return cache.emplace(std::make_pair(width, height), std::move(d)).first->second;
 }
 
-template <bool kBaseline>
+template <bool kBaseline, bool kBlockMatching = false>
 void BM_FramePair(benchmark::State& state) {
   cv::setNumThreads(1);
   const Drive& d = drive(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
@@ -52,7 +52,9 @@ void BM_FramePair(benchmark::State& state) {
   }
   vcalib::Mounting nominal = d.scenario.mounting;
   nominal.angles.pitch_deg += 2.0;
-  const vcalib::CalibratorOptions options;
+  vcalib::CalibratorOptions options;
+  if (kBlockMatching)  // the epipolar stage's tracker: Shi-Tomasi + SAD instead of KLT
+    options.measurer.tracker.method = vcalib::TrackerOptions::Method::kBlockMatching;
   std::unique_ptr<vcalib::PairCalibrator> cal =
       kBaseline ? vcalib::makeOpenCvBaseline(d.scenario.camera, nominal, options)
                 : vcalib::makeCalibrator(d.scenario.camera, nominal, options);
@@ -91,6 +93,8 @@ void resolutions(benchmark::internal::Benchmark* b) {
 }
 
 BENCHMARK_TEMPLATE(BM_FramePair, false)->Name("vcalib_pair")->Apply(resolutions);
+// The same with Shi-Tomasi + SAD block matching instead of KLT (tracker comparison).
+BENCHMARK_TEMPLATE(BM_FramePair, false, true)->Name("vcalib_pair_bm")->Apply(resolutions);
 BENCHMARK_TEMPLATE(BM_FramePair, true)->Name("opencv_baseline_pair")->Apply(resolutions);
 
 }  // namespace

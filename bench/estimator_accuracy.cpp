@@ -103,14 +103,15 @@ void report(const char* scenario, const char* estimator, const Result& r) {
       std::snprintf(b, sizeof b, "-");
     return std::string(b);
   };
-  std::printf("| %-14s | %-8s | %8.3f | %7.2f | %6s | %6s | %6s | %6s | %7.2f | %5d | %-13s |\n",
+  std::printf("| %-14s | %-10s | %8.3f | %7.2f | %6s | %6s | %6s | %6s | %7.2f | %5d | %-13s |\n",
               scenario, estimator, r.rot_err_deg, r.height_err_pct, opt(r.t_calibrated_s).c_str(),
               opt(r.t_ok_s).c_str(), opt(r.t_recal_s).c_str(), opt(r.t_new_s).c_str(),
               r.ms_per_pair, r.pairs_fed, r.status.c_str());
   std::fflush(stdout);
 }
 
-void run(const Case& c, bool with_baseline) {
+void run(const Case& c, bool with_baseline, const std::vector<std::string>& trackers,
+         int bm_refine) {
   vcalib::sim::DriveSimulator sim(c.scenario);
   if (!sim.valid()) {
     std::printf("| %-14s | scenario invalid |\n", c.name.c_str());
@@ -123,10 +124,19 @@ void run(const Case& c, bool with_baseline) {
   nominal.height_m *= 1.1;
   vcalib::CalibratorOptions options;
   std::vector<Runner> runners;
-  runners.push_back({vcalib::makeCalibrator(c.scenario.camera, nominal, options), {}, {}, {}, {}});
+  std::vector<std::string> names;
+  for (const std::string& t : trackers) {
+    vcalib::CalibratorOptions o = options;
+    o.measurer.tracker.method = t == "bm" ? vcalib::TrackerOptions::Method::kBlockMatching
+                                          : vcalib::TrackerOptions::Method::kKlt;
+    o.measurer.tracker.block_matching.refine_iterations = bm_refine;
+    runners.push_back({vcalib::makeCalibrator(c.scenario.camera, nominal, o), {}, {}, {}, {}});
+    names.push_back(trackers.size() > 1 ? "vcalib-" + t : std::string("vcalib"));
+  }
   if (with_baseline)
     runners.push_back(
         {vcalib::makeOpenCvBaseline(c.scenario.camera, nominal, options), {}, {}, {}, {}});
+  if (with_baseline) names.push_back("opencv");
   const Gate gate;
   const double step_s = c.scenario.mount_step_time_s;
   vcalib::Frame prev = sim.render(0);
@@ -163,7 +173,6 @@ void run(const Case& c, bool with_baseline) {
     prev = std::move(cur);
   }
   const double end_s = sim.durationS();
-  const char* names[] = {"vcalib", "opencv"};
   for (size_t k = 0; k < runners.size(); ++k) {
     Runner& run = runners[k];
     if (!run.last_bad_s)
@@ -182,11 +191,11 @@ void run(const Case& c, bool with_baseline) {
                        run.ms.end());
       run.r.ms_per_pair = run.ms[run.ms.size() / 2];
     }
-    report(c.name.c_str(), names[k], run.r);
+    report(c.name.c_str(), names[k].c_str(), run.r);
     std::string why;
     for (const auto& [reason, count] : run.cal->calibration().rejections)
       why += " " + reason + "=" + std::to_string(count);
-    std::printf("|   %s rejections:%s\n", names[k], why.c_str());
+    std::printf("|   %s rejections:%s\n", names[k].c_str(), why.c_str());
   }
 }
 
@@ -228,6 +237,8 @@ int main(int argc, char** argv) {
   double seconds = 30.0;
   std::string only;
   bool baseline = true;
+  std::vector<std::string> trackers = {"klt"};  // --tracker: the epipolar stage's tracker
+  int bm_refine = vcalib::BlockMatchOptions{}.refine_iterations;  // --bm-refine N (bm only)
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--seconds") && i + 1 < argc) {
       seconds = std::atof(argv[++i]);
@@ -235,11 +246,24 @@ int main(int argc, char** argv) {
       only = argv[++i];
     } else if (!std::strcmp(argv[i], "--no-baseline")) {
       baseline = false;
+    } else if (!std::strcmp(argv[i], "--bm-refine") && i + 1 < argc) {
+      bm_refine = std::atoi(argv[++i]);
+    } else if (!std::strcmp(argv[i], "--tracker") && i + 1 < argc) {
+      const std::string t = argv[++i];
+      if (t == "klt" || t == "bm")
+        trackers = {t};
+      else if (t == "both")
+        trackers = {"klt", "bm"};
+      else {
+        std::fprintf(stderr, "--tracker: klt, bm or both (got '%s')\n", t.c_str());
+        return 2;
+      }
     } else {
-      std::fprintf(stderr,
-                   "usage: %s [--seconds S] [--scenario front_640|left_640|rear_640|"
-                   "front_720_mix|front_640_step] [--no-baseline]\n",
-                   argv[0]);
+      std::fprintf(
+          stderr,
+          "usage: %s [--seconds S] [--scenario front_640|left_640|rear_640|"
+          "front_720_mix|front_640_step] [--no-baseline] [--tracker klt|bm|both] [--bm-refine N]\n",
+          argv[0]);
       return 2;
     }
   }
@@ -253,11 +277,11 @@ int main(int argc, char** argv) {
       "pixel noise sigma 2; gate: speed >= 5 m/s, |yaw rate| <= 1 deg/s, |accel| <= 1 m/s^2.\n"
       "Times in seconds of drive time (t_ok: calibrated and <= 0.2 deg from then on; t_recal / "
       "t_new: after the 1 deg step).\n\n");
-  std::printf("| %-14s | %-8s | %8s | %7s | %6s | %6s | %6s | %6s | %7s | %5s | %-13s |\n",
+  std::printf("| %-14s | %-10s | %8s | %7s | %6s | %6s | %6s | %6s | %7s | %5s | %-13s |\n",
               "scenario", "method", "rot_deg", "h_err%", "t_cal", "t_ok", "t_rcal", "t_new",
               "ms/pair", "pairs", "final status");
-  std::printf("|%s|\n", std::string(112, '-').c_str());
+  std::printf("|%s|\n", std::string(114, '-').c_str());
   for (const Case& c : cases(seconds))
-    if (only.empty() || only == c.name) run(c, baseline);
+    if (only.empty() || only == c.name) run(c, baseline, trackers, bm_refine);
   return 0;
 }
