@@ -319,12 +319,14 @@ void BlockMatcher::match(const Frame& prev, const Frame& cur,
         continue;
       }
     }
-    if (!(q.x >= 0 && q.y >= 0 && q.x <= w && q.y <= h)) {
+    if (!(q.x >= 0.5f && q.y >= 0.5f && q.x <= w + 0.5f && q.y <= h + 0.5f)) {
       ++stats_.out_of_window;
       continue;
     }
-    prev_px->emplace_back(static_cast<float>(p.x), static_cast<float>(p.y));
-    cur_px->push_back(q);
+    // The 16 x 16 block of p is centred at p - 0.5: report the centres. (Reporting p itself
+    // shifts both points by half a pixel, which moves the epipole and biased t_c by ~0.05 deg.)
+    prev_px->emplace_back(static_cast<float>(p.x) - 0.5f, static_cast<float>(p.y) - 0.5f);
+    cur_px->emplace_back(q.x - 0.5f, q.y - 0.5f);
   }
   stats_.matched = static_cast<int>(prev_px->size());
   // Keep the current half-size image for the next pair (swap, no copy).
