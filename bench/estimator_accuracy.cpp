@@ -111,7 +111,7 @@ void report(const char* scenario, const char* estimator, const Result& r) {
 }
 
 void run(const Case& c, bool with_baseline, const std::vector<std::string>& trackers,
-         int bm_refine) {
+         const vcalib::BlockMatchOptions& bm) {
   vcalib::sim::DriveSimulator sim(c.scenario);
   if (!sim.valid()) {
     std::printf("| %-14s | scenario invalid |\n", c.name.c_str());
@@ -129,7 +129,7 @@ void run(const Case& c, bool with_baseline, const std::vector<std::string>& trac
     vcalib::CalibratorOptions o = options;
     o.measurer.tracker.method = t == "bm" ? vcalib::TrackerOptions::Method::kBlockMatching
                                           : vcalib::TrackerOptions::Method::kKlt;
-    o.measurer.tracker.block_matching.refine_iterations = bm_refine;
+    o.measurer.tracker.block_matching = bm;
     runners.push_back({vcalib::makeCalibrator(c.scenario.camera, nominal, o), {}, {}, {}, {}});
     names.push_back(trackers.size() > 1 ? "vcalib-" + t : std::string("vcalib"));
   }
@@ -238,7 +238,7 @@ int main(int argc, char** argv) {
   std::string only;
   bool baseline = true;
   std::vector<std::string> trackers = {"klt"};  // --tracker: the epipolar stage's tracker
-  int bm_refine = vcalib::BlockMatchOptions{}.refine_iterations;  // --bm-refine N (bm only)
+  vcalib::BlockMatchOptions bm;                 // --bm-refine N, --bm-wide-radius N (bm only)
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--seconds") && i + 1 < argc) {
       seconds = std::atof(argv[++i]);
@@ -247,7 +247,9 @@ int main(int argc, char** argv) {
     } else if (!std::strcmp(argv[i], "--no-baseline")) {
       baseline = false;
     } else if (!std::strcmp(argv[i], "--bm-refine") && i + 1 < argc) {
-      bm_refine = std::atoi(argv[++i]);
+      bm.refine_iterations = std::atoi(argv[++i]);
+    } else if (!std::strcmp(argv[i], "--bm-wide-radius") && i + 1 < argc) {
+      bm.search_radius_no_prediction_px = std::atoi(argv[++i]);
     } else if (!std::strcmp(argv[i], "--tracker") && i + 1 < argc) {
       const std::string t = argv[++i];
       if (t == "klt" || t == "bm")
@@ -259,11 +261,21 @@ int main(int argc, char** argv) {
         return 2;
       }
     } else {
-      std::fprintf(
-          stderr,
-          "usage: %s [--seconds S] [--scenario front_640|left_640|rear_640|"
-          "front_720_mix|front_640_step] [--no-baseline] [--tracker klt|bm|both] [--bm-refine N]\n",
-          argv[0]);
+      std::fprintf(stderr,
+                   "usage: %s [--seconds S] [--scenario front_640|left_640|rear_640|"
+                   "front_720_mix|front_640_step] [--no-baseline] [--tracker klt|bm|both] "
+                   "[--bm-refine N] [--bm-wide-radius N]\n",
+                   argv[0]);
+      return 2;
+    }
+  }
+  {
+    vcalib::TrackerOptions t;
+    t.method = vcalib::TrackerOptions::Method::kBlockMatching;
+    t.block_matching = bm;
+    std::string why;
+    if (!t.isValid(&why)) {
+      std::fprintf(stderr, "--bm-*: %s\n", why.c_str());
       return 2;
     }
   }
@@ -282,6 +294,6 @@ int main(int argc, char** argv) {
               "ms/pair", "pairs", "final status");
   std::printf("|%s|\n", std::string(114, '-').c_str());
   for (const Case& c : cases(seconds))
-    if (only.empty() || only == c.name) run(c, baseline, trackers, bm_refine);
+    if (only.empty() || only == c.name) run(c, baseline, trackers, bm);
   return 0;
 }
