@@ -24,7 +24,7 @@ struct BlockMatchOptions {
   int detect_level = 1;           ///< pyramid level of the corner detector (0: full size)
   double min_eig_quality = 0.01;  ///< corner: min eigenvalue >= quality * the image's maximum
   int search_radius_px = 10;      ///< search window +- px around the predicted position
-  int search_radius_no_prediction_px = 32;  ///< +- px around the same position (no prediction),
+  int search_radius_no_prediction_px = 16;  ///< +- px around the same position (no prediction),
                                             ///< searched at half size then refined +- 2 px
   double uniqueness_ratio = 0.92;           ///< best SAD < ratio * best SAD at >= 2 px from it
   int lr_radius_px = 3;                     ///< backward search +- px around the corner

@@ -90,10 +90,11 @@ double quantile(const std::vector<double>& sorted, double q) {
 struct BothErrors {
   std::vector<double> bm, klt;
 };
-BothErrors bothTrackers(const sim::DriveSimulator& s, int64_t i, const FlowPrediction& predict) {
+BothErrors bothTrackers(const sim::DriveSimulator& s, int64_t i, const FlowPrediction& predict,
+                        const BlockMatchOptions& bo = BlockMatchOptions{}) {
   BothErrors e;
   const TrackerOptions o;
-  BlockMatcher bm(BlockMatchOptions{}, o.max_corners, o.grid_cols, o.grid_rows, o.border_px);
+  BlockMatcher bm(bo, o.max_corners, o.grid_cols, o.grid_rows, o.border_px);
   Tracks tr;
   bm.match(s.render(i), s.render(i + 1), predict, &tr.prev_px, &tr.cur_px);
   e.bm = roadFlowErrors(s, i, tr, 40.0);
@@ -136,12 +137,15 @@ TEST_P(BlockMatcherOnSim, RoadFlowMatchesTruthWithPrediction) {
 }
 
 // GIVEN the same drives WHEN matched without any prediction (half-size search +-32 px, then
-// +-2 px at full size) THEN the matches still agree with the truth (same bounds, >= 20 matches).
+// +-2 px at full size; the default +-16 px is for the few corners above the prior horizon) THEN
+// the matches still agree with the truth (same bounds, >= 20 matches).
 TEST_P(BlockMatcherOnSim, RoadFlowMatchesTruthWithoutPrediction) {
   sim::Scenario sc = scenarioByName(GetParam());
   sc.walls = false;
   const sim::DriveSimulator s(sc);
-  const BothErrors e = bothTrackers(s, 10, nullptr);
+  BlockMatchOptions wide;
+  wide.search_radius_no_prediction_px = 32;
+  const BothErrors e = bothTrackers(s, 10, nullptr, wide);
   ASSERT_GE(e.bm.size(), 20u);
   EXPECT_LT(quantile(e.bm, 0.5), 0.7);
   EXPECT_LT(quantile(e.bm, 0.9), 2.0);
@@ -234,7 +238,9 @@ TEST(BlockMatcherMovingObject, VehicleAheadDoesNotFlipTranslation) {
   v.relative_speed_m_s = 4.0;
   sc.other_vehicles = {v};
   const sim::DriveSimulator s(sc);
-  FeatureTracker tracker(blockMatching());
+  TrackerOptions o = blockMatching();
+  o.block_matching.search_radius_no_prediction_px = 32;  // no prediction for the road either
+  FeatureTracker tracker(o);
   const int64_t i = 5;
   const Frame prev = s.render(i), cur = s.render(i + 1);
   // The vehicle's pixels: where the frame differs from the same frame without it (same noise).
