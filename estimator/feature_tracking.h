@@ -20,11 +20,11 @@ struct TrackerOptions {
   int grid_cols = 16;               ///< corners are spread over grid_cols x grid_rows cells;
   int grid_rows = 12;               ///< the strongest FAST response of each cell is kept
   int fast_threshold = 12;          ///< FAST intensity threshold, grey levels
-  int detect_level = 1;             ///< pyramid level the corners are detected on (0: full size)
+  int detect_level = 2;             ///< pyramid level the corners are detected on (0: full size)
   int border_px = 8;                ///< corners this close to the image border are ignored
   int win_size_px = 13;             ///< KLT window (odd), px
-  int pyramid_levels = 3;           ///< KLT pyramid levels above the base
-  int max_iterations = 20;          ///< KLT iterations per level
+  int pyramid_levels = 2;           ///< KLT pyramid levels above the base
+  int max_iterations = 10;          ///< KLT iterations per level
   double epsilon_px = 0.03;         ///< KLT convergence, px
   double max_error = 30.0;          ///< KLT mean absolute residual per pixel, grey levels
   double min_eig_threshold = 1e-3;  ///< KLT minimum eigenvalue (cv::calcOpticalFlowPyrLK)

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 
+#include <opencv2/core/hal/intrin.hpp>
 #include <opencv2/imgproc.hpp>
 
 namespace vcalib {
@@ -42,7 +43,7 @@ struct Candidate {
 };
 
 // SSD between the block of a at (xa, y) and the block of b at (xb, y).
-inline int ssd(const cv::Mat& a, const cv::Mat& b, int xa, int xb, int y, int bw, int bh) {
+inline int ssdScalar(const cv::Mat& a, const cv::Mat& b, int xa, int xb, int y, int bw, int bh) {
   int s = 0;
   for (int j = -bh; j <= bh; ++j) {
     const uint8_t* pa = a.ptr<uint8_t>(y + j) + xa;
@@ -55,6 +56,35 @@ inline int ssd(const cv::Mat& a, const cv::Mat& b, int xa, int xb, int y, int bw
   return s;
 }
 
+#if CV_SIMD128
+// A 16-byte load at kLaneMask + 16 - n has lanes 0 .. n-1 set: the pixels of a block row.
+alignas(16) constexpr uint8_t kLaneMask[32] = {0xff, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff,
+                                               0xff, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff};
+#endif
+
+// The same SSD, 16 pixels of a row at a time when the block is at most 16 wide and the 16-byte
+// loads stay inside both rows.
+inline int ssd(const cv::Mat& a, const cv::Mat& b, int xa, int xb, int y, int bw, int bh) {
+#if CV_SIMD128
+  const int n = 2 * bw + 1;
+  if (n <= 16 && xa - bw + 16 <= a.cols && xb - bw + 16 <= b.cols) {
+    const cv::v_uint8x16 lanes = cv::v_load(kLaneMask + 16 - n);
+    cv::v_uint32x4 acc = cv::v_setzero_u32();
+    for (int j = -bh; j <= bh; ++j) {
+      const cv::v_uint8x16 va = cv::v_load(a.ptr<uint8_t>(y + j) + xa - bw) & lanes;
+      const cv::v_uint8x16 vb = cv::v_load(b.ptr<uint8_t>(y + j) + xb - bw) & lanes;
+      cv::v_uint16x8 lo, hi;
+      cv::v_expand(cv::v_absdiff(va, vb), lo, hi);
+      acc += cv::v_reinterpret_as_u32(
+          cv::v_dotprod(cv::v_reinterpret_as_s16(lo), cv::v_reinterpret_as_s16(lo)) +
+          cv::v_dotprod(cv::v_reinterpret_as_s16(hi), cv::v_reinterpret_as_s16(hi)));
+    }
+    return static_cast<int>(cv::v_reduce_sum(acc));
+  }
+#endif
+  return ssdScalar(a, b, xa, xb, y, bw, bh);
+}
+
 // True if the row segment [x0, x1] of mask rows y-bh..y+bh is entirely valid.
 inline bool maskOk(const cv::Mat& valid, int x0, int x1, int y, int bh) {
   if (x0 < 0 || x1 >= valid.cols) return false;
@@ -65,10 +95,27 @@ inline bool maskOk(const cv::Mat& valid, int x0, int x1, int y, int bh) {
   return true;
 }
 
-inline double sampleRow(const uint8_t* row, double x) {
-  const int x0 = static_cast<int>(std::floor(x));
-  const double t = x - x0;
-  return row[x0] * (1 - t) + row[x0 + 1] * t;
+// One Gauss-Newton step of eq. 20 for the disparity d of block (x, y): the step that minimises
+// sum (I1(x+i) - I2(x+i+d) - g2 step)^2 with g2 the central-difference derivative of I2. With
+// d = k + t (k integer, 0 <= t < 1) every sample of I2 interpolates between the same two
+// neighbours. NaN when the block has no gradient.
+double gaussNewtonStep(const cv::Mat& a, const cv::Mat& b, int x, int y, double d, int bw, int bh) {
+  const int k = static_cast<int>(std::floor(d));
+  const float t = static_cast<float>(d - k);
+  float num = 0, gg = 0;
+  for (int j = -bh; j <= bh; ++j) {
+    const uint8_t* r1 = a.ptr<uint8_t>(y + j) + x;
+    const uint8_t* r2 = b.ptr<uint8_t>(y + j) + x + k;
+    for (int i = -bw; i <= bw; ++i) {
+      const float p = r2[i - 1], q = r2[i], r = r2[i + 1], s = r2[i + 2];
+      const float i2 = q + t * (r - q);
+      const float g2 = 0.5f * ((r - p) + t * ((s - r) - (q - p)));  // (I2(x+1) - I2(x-1)) / 2
+      const float e = r1[i] - i2;
+      num += g2 * e;
+      gg += g2 * g2;
+    }
+  }
+  return gg > 0 ? static_cast<double>(num / gg) : std::numeric_limits<double>::quiet_NaN();
 }
 
 // Best integer disparity of block (x, y) of a within [lo, hi] in b; second best at |dd| >= 2.
@@ -113,28 +160,32 @@ std::vector<RoadMatch> matchRoadFeatures(const cv::Mat& prev, const cv::Mat& cur
   // 1. Features: local maxima of |horizontal gradient| along rows, spread over grid cells.
   const int cells = o.grid_cols * o.grid_rows;
   std::vector<std::vector<Candidate>> cell(cells);
-  std::vector<float> g(W);
+  std::vector<uint8_t> g(W);
+  // Gradients are integers: g >= min_gradient <=> g >= ceil(min_gradient).
+  const int min_g = static_cast<int>(std::ceil(std::min(o.min_gradient, 256.0)));
   for (int y = bh + 1; y < H - bh - 1; y += o.row_step_px) {
     const uint8_t* r = prev.ptr<uint8_t>(y);
     const uint8_t* m = valid.ptr<uint8_t>(y);
     g[0] = g[W - 1] = 0;
-    for (int x = 1; x < W - 1; ++x) g[x] = std::abs(static_cast<float>(r[x + 1]) - r[x - 1]);
+    for (int x = 1; x < W - 1; ++x) g[x] = static_cast<uint8_t>(std::abs(r[x + 1] - r[x - 1]));
     for (int x = bw + nms + 1; x < W - bw - nms - 1; ++x) {
-      if (g[x] < o.min_gradient || !m[x - bw - 1] || !m[x + bw + 1]) continue;
+      if (g[x] < min_g || !m[x - bw - 1] || !m[x + bw + 1]) continue;
       bool is_max = true;
       for (int k = 1; k <= nms && is_max; ++k) is_max = g[x] > g[x - k] && g[x] >= g[x + k];
       if (!is_max) continue;
       const int c = std::min(y * o.grid_rows / H, o.grid_rows - 1) * o.grid_cols +
                     std::min(x * o.grid_cols / W, o.grid_cols - 1);
-      cell[c].push_back({x, y, g[x]});
+      cell[c].push_back({x, y, static_cast<float>(g[x])});
     }
   }
   const size_t per_cell = std::max<size_t>(1, o.max_features / cells);
   std::vector<Candidate> features;
   for (auto& c : cell) {
-    std::sort(c.begin(), c.end(),
-              [](const Candidate& p, const Candidate& q) { return p.strength > q.strength; });
-    for (size_t i = 0; i < std::min(per_cell, c.size()); ++i) features.push_back(c[i]);
+    const auto keep = c.begin() + static_cast<std::ptrdiff_t>(std::min(per_cell, c.size()));
+    std::partial_sort(c.begin(), keep, c.end(), [](const Candidate& p, const Candidate& q) {
+      return p.strength > q.strength;
+    });
+    features.insert(features.end(), c.begin(), keep);
   }
   st.candidates = static_cast<int>(features.size());
 
@@ -144,12 +195,15 @@ std::vector<RoadMatch> matchRoadFeatures(const cv::Mat& prev, const cv::Mat& cur
     const int x = f.x, y = f.y;
     if (!maskOk(valid, x - bw - 1, x + bw + 1, y, bh)) continue;
     // Texture strength over the block.
-    double tex = 0;
+    int tex_sum = 0;
     for (int j = -bh; j <= bh; ++j) {
-      const uint8_t* r = prev.ptr<uint8_t>(y + j);
-      for (int i = -bw; i <= bw; ++i) tex += std::pow(r[x + i + 1] - r[x + i - 1], 2);
+      const uint8_t* r = prev.ptr<uint8_t>(y + j) + x;
+      for (int i = -bw; i <= bw; ++i) {
+        const int gx = r[i + 1] - r[i - 1];
+        tex_sum += gx * gx;
+      }
     }
-    tex /= (2 * bw + 1) * (2 * bh + 1);
+    const double tex = static_cast<double>(tex_sum) / ((2 * bw + 1) * (2 * bh + 1));
     if (tex < o.min_texture) {
       ++st.low_texture;
       continue;
@@ -189,22 +243,12 @@ std::vector<RoadMatch> matchRoadFeatures(const cv::Mat& prev, const cv::Mat& cur
     const double den = sm - 2 * s0 + sp;
     double d = s.best_d + (den > 0 ? std::clamp(0.5 * (sm - sp) / den, -0.5, 0.5) : 0.0);
     for (int it = 0; it < o.subpixel_iterations; ++it) {
-      double num = 0, gg = 0;
-      for (int j = -bh; j <= bh; ++j) {
-        const uint8_t* r1 = prev.ptr<uint8_t>(y + j);
-        const uint8_t* r2 = cur.ptr<uint8_t>(y + j);
-        for (int i = -bw; i <= bw; ++i) {
-          const double xc = x + i + d;
-          const double e = r1[x + i] - sampleRow(r2, xc);
-          const double gr = 0.5 * (sampleRow(r2, xc + 1) - sampleRow(r2, xc - 1));
-          num += gr * e;
-          gg += gr * gr;
-        }
-      }
-      if (!(gg > 0)) break;
-      const double step = std::clamp(num / gg, -0.5, 0.5);
-      d += step;
-      if (std::abs(step) < 1e-3) break;
+      const double step = gaussNewtonStep(prev, cur, x, y, d, bw, bh);
+      if (!std::isfinite(step)) break;
+      d += std::clamp(step, -0.5, 0.5);
+      // More than a pixel from the integer minimum: a bad match (and the next step would read
+      // outside the block the mask check covered).
+      if (std::abs(d - s.best_d) > 1.0 || std::abs(step) < 1e-3) break;
     }
     if (!(std::abs(d - s.best_d) <= 1.0)) {
       ++st.out_of_range;
