@@ -15,11 +15,9 @@
 #include <string>
 #include <vector>
 
-#include <Eigen/Geometry>
-#include <opencv2/core/eigen.hpp>
 #include <opencv2/core/utility.hpp>
-#include <opencv2/imgproc.hpp>
 
+#include "drivers/recorded/pose_derotation.h"
 #include "drivers/recorded/recorded_drive.h"
 #include "estimator/calibrator.h"
 #include "estimator/mounting.h"
@@ -78,8 +76,6 @@ int main(int argc, char** argv) {
   options.rectify.roi_max_range_m = 20.0;
   const Eigen::Matrix3d R_nominal = vcalib::rotationFromMounting({});  // level forward camera
   vcalib::PairMeasurer measurer(cam, options);
-  Eigen::Matrix3d K;
-  cv::cv2eigen(cv::Mat(cam.K()), K);
 
   std::printf("KITTI odometry %s: %zu frames, %dx%d, fx %.3f\n", dir.c_str(), n, cam.width,
               cam.height, cam.fx);
@@ -88,29 +84,12 @@ int main(int argc, char** argv) {
   std::vector<double> tc_err, height, pitch, roll;
   int ok = 0;
   for (size_t i = 0; i + 1 < n; ++i) {
-    const vcalib::recorded::PoseSample& a = drive.poses[i];
-    const vcalib::recorded::PoseSample& b = drive.poses[i + 1];
-    const Eigen::Matrix3d R_rel = a.R_CtoW.transpose() * b.R_CtoW;  // camera b axes in camera a
-    const Eigen::Vector3d t_a = a.R_CtoW.transpose() * (b.p_W - a.p_W);  // motion, camera a
-    // Frame b as seen from b's position with a's orientation: x_a = K R_rel K^-1 x_b.
-    const Eigen::Matrix3d H = K * R_rel * K.inverse();
-    cv::Mat H_cv;
-    cv::eigen2cv(H, H_cv);
-    vcalib::Frame warped = frames[i + 1];
-    warped.gray = cv::Mat();
-    cv::warpPerspective(frames[i + 1].gray, warped.gray, H_cv, frames[i + 1].gray.size(),
-                        cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(0));
-    warped.sequence += 1u << 20;  // not the frame the next pair starts from (measurer caches)
-
-    vcalib::PairMotion motion;
-    motion.speed_known = true;
-    motion.distance_m = t_a.norm();
-    const double dt_s = static_cast<double>(frames[i + 1].t_ns - frames[i].t_ns) * 1e-9;
-    motion.speed_m_s = dt_s > 0 ? motion.distance_m / dt_s : 0.0;
-    const double turn_deg = Eigen::AngleAxisd(R_rel).angle() * kRadToDeg;
-
+    const vcalib::recorded::DerotatedPair pair = vcalib::recorded::derotatePair(
+        cam, drive.poses[i], drive.poses[i + 1], frames[i], frames[i + 1]);
+    const vcalib::PairMotion& motion = pair.motion;
+    const double turn_deg = pair.turn_deg;
     const vcalib::PairMeasurement m =
-        measurer.measure(frames[i], warped, motion, R_nominal, kKittiCameraHeight_m);
+        measurer.measure(frames[i], pair.cur, motion, R_nominal, kKittiCameraHeight_m);
     if (!m.ok) {
       std::printf("%4zu %8.2f %7.3f %10s %9s %9s %9s %6d  %s\n", i, turn_deg, motion.distance_m,
                   "-", "-", "-", "-", m.road_inliers, m.rejection.c_str());
@@ -118,7 +97,7 @@ int main(int argc, char** argv) {
     }
     // t_c is the motion of the scene relative to the camera: minus the camera's motion.
     const double err =
-        std::acos(std::clamp((-m.t_c).dot(t_a.normalized()), -1.0, 1.0)) * kRadToDeg;
+        std::acos(std::clamp((-m.t_c).dot(pair.motion_dir_C), -1.0, 1.0)) * kRadToDeg;
     const vcalib::MountingAngles ang = vcalib::mountingFromRotation(m.R_VtoC);
     tc_err.push_back(err);
     pitch.push_back(ang.pitch_deg);
@@ -126,8 +105,8 @@ int main(int argc, char** argv) {
     if (m.height_m) height.push_back(*m.height_m);
     ++ok;
     std::printf("%4zu %8.2f %7.3f %10.3f %9.3f %9.3f %9.3f %6d  ok\n", i, turn_deg,
-                motion.distance_m, err, m.height_m ? *m.height_m : NAN, ang.pitch_deg,
-                ang.roll_deg, m.road_inliers);
+                motion.distance_m, err, m.height_m ? *m.height_m : NAN, ang.pitch_deg, ang.roll_deg,
+                m.road_inliers);
   }
   std::printf("\npairs measured: %d of %zu\n", ok, n - 1);
   std::printf("t_c angle error vs poses: median %.3f deg, p90 %.3f deg\n", median(tc_err),
@@ -136,9 +115,10 @@ int main(int argc, char** argv) {
   std::printf("height: median %.3f m (KITTI: %.2f m, %+.1f%%), p10..p90 %.3f..%.3f m\n", h,
               kKittiCameraHeight_m, 100.0 * (h / kKittiCameraHeight_m - 1.0),
               percentile(height, 0.1), percentile(height, 0.9));
-  std::printf("road-normal angles of R_e: pitch median %.3f deg (p10..p90 %.3f..%.3f), roll median "
-              "%.3f deg (p10..p90 %.3f..%.3f)\n",
-              median(pitch), percentile(pitch, 0.1), percentile(pitch, 0.9), median(roll),
-              percentile(roll, 0.1), percentile(roll, 0.9));
+  std::printf(
+      "road-normal angles of R_e: pitch median %.3f deg (p10..p90 %.3f..%.3f), roll median "
+      "%.3f deg (p10..p90 %.3f..%.3f)\n",
+      median(pitch), percentile(pitch, 0.1), percentile(pitch, 0.9), median(roll),
+      percentile(roll, 0.1), percentile(roll, 0.9));
   return ok > 0 ? 0 : 1;
 }

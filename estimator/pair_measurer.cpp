@@ -35,6 +35,7 @@ struct PairMeasurer::Impl {
   cv::Mat rect_last;
   int64_t rect_last_t_ns = -1;
   uint64_t rect_last_seq = 0;
+  const uchar* rect_last_src = nullptr;  // pixels it was made from
   int rect_last_version = -1;
 
   PairMeasurement measure(const Frame& prev, const Frame& cur, const PairMotion& motion,
@@ -42,7 +43,7 @@ struct PairMeasurer::Impl {
                           PairDiagnostics* diag);
 
   void rectifyCached(const Frame& f, cv::Mat* dst) {
-    if (f.t_ns == rect_last_t_ns && f.sequence == rect_last_seq &&
+    if (f.t_ns == rect_last_t_ns && f.sequence == rect_last_seq && f.gray.data == rect_last_src &&
         rect_last_version == rectifier.version() && !rect_last.empty()) {
       *dst = rect_last;
       return;
@@ -165,6 +166,7 @@ PairMeasurement PairMeasurer::Impl::measure(const Frame& prev, const Frame& cur,
   im.rect_last = rect_cur;
   im.rect_last_t_ns = cur.t_ns;
   im.rect_last_seq = cur.sequence;
+  im.rect_last_src = cur.gray.data;
   im.rect_last_version = im.rectifier.version();
 
   // 4. Road disparities, predicted from speed, prior height and prior road normal.

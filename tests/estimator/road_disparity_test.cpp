@@ -56,6 +56,25 @@ TEST(RoadDisparity, SubPixelDisparitiesMatchTheKnownShift) {
   EXPECT_GT(rms, 1e-4);  // noise makes it imperfect: the test can fail
 }
 
+// GIVEN the same pair WHEN matched with narrow, 16-pixel-wide (vectorised SSD) and wider
+// (scalar SSD) blocks THEN every block size finds the known shift.
+TEST(RoadDisparity, EveryBlockWidthFindsTheKnownShift) {
+  const Texture tex(31);
+  const double a = -0.04, b = -9.3;
+  const cv::Mat I1 = render(tex, 320, 200, 0, 0, 2.0, 1), I2 = render(tex, 320, 200, a, b, 2.0, 2);
+  const cv::Mat valid(200, 320, CV_8UC1, cv::Scalar(255));
+  for (int bw : {3, 7, 8, 11}) {
+    DisparityOptions o;
+    o.block_half_width_px = bw;
+    const auto m =
+        matchRoadFeatures(I1, I2, valid, DisparityPrediction{a * 1.1, b * 0.9}, o, nullptr);
+    ASSERT_GT(m.size(), 50u) << "block half width " << bw;
+    double sum2 = 0;
+    for (const RoadMatch& r : m) sum2 += std::pow(r.d - (a * r.y + b), 2);
+    EXPECT_LT(std::sqrt(sum2 / m.size()), 0.15) << "block half width " << bw;
+  }
+}
+
 // GIVEN no prediction (speed unknown) WHEN matched THEN the full range finds the same shift.
 TEST(RoadDisparity, FullRangeSearchWithoutPrediction) {
   const Texture tex(32);
