@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "daemon/frame_queue.h"
+#include "daemon/notifier.h"
 #include "daemon/pipeline.h"
 #include "daemon/session.h"
 #include "daemon/sim_drive.h"
@@ -92,6 +93,7 @@ class Daemon {
   std::mutex pipeline_mutex_;
   std::unique_ptr<StateStore> store_;
   std::unique_ptr<LcmPublisher> lcm_;
+  Notifier notifier_;  ///< sd_notify without blocking when nobody reads
   std::unique_ptr<GpioOutputLine> gpio_calibrated_, gpio_alarm_;
   std::unique_ptr<SimDrive> sim_;
   std::unique_ptr<FrameSource> camera_source_;
@@ -396,7 +398,7 @@ void Daemon::publish(int64_t now_ns) {
                                  1e-6);
   if (gpio_calibrated_) gpio_calibrated_->set(cal.status == CalibrationStatus::kCalibrated);
   if (gpio_alarm_) gpio_alarm_->set(extras.drift_level == DriftLevel::kAlarm);
-  sd_notifyf(0, "STATUS=%s", h.summary.c_str());
+  notifier_.notify("STATUS=" + h.summary);
 }
 
 void Daemon::save() {
@@ -450,11 +452,14 @@ int Daemon::run() {
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
 
   if (const int rc = setUp()) return rc;
+  std::string notify_why;
+  if (notifier_.open(std::getenv("NOTIFY_SOCKET"), &notify_why) != 0)
+    VCALIB_LOG_WARN(kLog, "%s: no service notifications", notify_why.c_str());
   std::vector<std::thread> threads;
   threads.emplace_back([this] { captureThread(); });
   threads.emplace_back([this] { processingThread(); });
   if (can_) threads.emplace_back([this] { canThread(); });
-  sd_notify(0, "READY=1");
+  notifier_.notify("READY=1");
   VCALIB_LOG_NOTICE(kLog, "camera %s running: %s, publishing on %s at %.1f Hz",
                     config_.camera.name.c_str(), lcm_->url().c_str(),
                     config_.output.extrinsics_channel.c_str(), config_.output.publish_rate_hz);
@@ -468,13 +473,14 @@ int Daemon::run() {
   last_publish_ns_ = t_start;
   int64_t next_publish = t_start + publish_period, next_save = t_start + save_period;
   int64_t next_progress = t_start + 1'000'000'000;
+  int64_t last_watchdog_ns = 0;
   int exit_code = 0;
   while (true) {
     timespec timeout{0, 20'000'000};
     const int sig = sigtimedwait(&signals, nullptr, &timeout);
     if (sig == SIGTERM || sig == SIGINT) {
       VCALIB_LOG_NOTICE(kLog, "%s: shutting down", sig == SIGTERM ? "SIGTERM" : "SIGINT");
-      sd_notify(0, "STOPPING=1");
+      notifier_.notify("STOPPING=1");
       break;
     }
     const int64_t now = monotonicNs();
@@ -496,7 +502,10 @@ int Daemon::run() {
       bool alive = now - hb_processing_.t_ns < limit &&
                    (capture_done_ || now - hb_capture_.t_ns < limit) &&
                    (!can_ || now - hb_can_.t_ns < limit);
-      if (alive) sd_notify(0, "WATCHDOG=1");
+      if (alive && now - last_watchdog_ns >= limit / 2) {  // every WatchdogSec / 4
+        notifier_.notify("WATCHDOG=1");
+        last_watchdog_ns = now;
+      }
     }
     if (options_.print_progress && now >= next_progress) {
       next_progress += 1'000'000'000;

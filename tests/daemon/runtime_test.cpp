@@ -116,7 +116,7 @@ int waitExit(pid_t pid, NotifySocket* notify, std::chrono::milliseconds timeout,
              double* waited_s = nullptr) {
   const auto t0 = Clock::now();
   while (Clock::now() - t0 < timeout) {
-    notify->drain();
+    if (notify) notify->drain();
     int status = 0;
     if (waitpid(pid, &status, WNOHANG) == pid) {
       if (waited_s) *waited_s = std::chrono::duration<double>(Clock::now() - t0).count();
@@ -150,7 +150,7 @@ std::vector<vcalib::extrinsics_t> readExtrinsics(const std::string& path, int* s
 }
 
 std::string config(double duration_s, bool realtime, const std::string& state_dir,
-                   const std::string& lcm_log) {
+                   const std::string& lcm_log, double publish_rate_hz = 4.0) {
   std::string c = R"(
 camera: {name: rt, source: "sim:front", width: 320, height: 240, fps: 30,
          sim: {duration_s: )" +
@@ -160,7 +160,8 @@ mounting: {yaw_deg: 1.0, pitch_deg: 3.5, roll_deg: -0.5, height_m: 1.3}
 vehicle: {source: "sim:"}
 gating: {max_yaw_rate_deg_s: 0.6}
 output: {lcm_url: "file://)" +
-                  lcm_log + R"(?mode=w", publish_rate_hz: 4}
+                  lcm_log + R"(?mode=w", publish_rate_hz: )" + std::to_string(publish_rate_hz) +
+                  R"(}
 log_level: warning
 )";
   if (!state_dir.empty()) c += "state: {directory: " + state_dir + ", save_interval_s: 60}\n";
@@ -180,7 +181,8 @@ TEST(StateDirectory, ConfiguredWinsThenFirstEnvEntryThenNone) {
 // GIVEN a short simulated drive (320x240, vehicle from the simulated CAN bus)
 // WHEN vcalibd runs it to the end with a configured state directory, then restarts on a long
 //   real-time drive with the state directory given only as $STATE_DIRECTORY, and gets SIGTERM
-// THEN both runs notify READY=1, publish extrinsics and status on the LCM file log, the first run
+// THEN both runs notify READY=1 (a notify socket nobody reads does not block the daemon), publish
+// extrinsics and status on the LCM file log, the first run
 //   ends calibrated with the state saved, the restart publishes `calibrated` from its first
 //   message on, and exits 0 within 1 s of SIGTERM with the state file rewritten (more frames)
 TEST(Runtime, ReadyPublishesStopsOnSigtermAndRestoresCalibrated) {
@@ -188,15 +190,18 @@ TEST(Runtime, ReadyPublishesStopsOnSigtermAndRestoresCalibrated) {
   const std::string state_dir = dir + "/state";
   std::filesystem::create_directories(state_dir);
 
-  // Run 1: to the end of a 5 s drive, as fast as possible.
-  std::ofstream(dir + "/run1.yaml") << config(5.0, false, state_dir, dir + "/run1.lcm");
+  // Run 1: to the end of a 5 s drive, as fast as possible, publishing (and sending STATUS=) at
+  // 50 Hz to a notify socket that is not read after READY: more than the 10 datagrams a unix
+  // socket queues, which must not block the daemon.
+  std::ofstream(dir + "/run1.yaml") << config(5.0, false, state_dir, dir + "/run1.lcm", 50.0);
   NotifySocket notify1;
   ASSERT_TRUE(notify1.ok()) << std::strerror(errno);
   const pid_t run1 = startDaemon(dir + "/run1.yaml", notify1.name(), "");
   ASSERT_GT(run1, 0);
   EXPECT_TRUE(notify1.waitFor("READY=1", std::chrono::seconds(10)));
-  ASSERT_EQ(waitExit(run1, &notify1, std::chrono::seconds(40)), 0);
-  EXPECT_TRUE(notify1.received("STATUS=calibrated")) << "no STATUS= line saying calibrated";
+  ASSERT_EQ(waitExit(run1, nullptr, std::chrono::seconds(40)), 0);
+  notify1.drain();
+  EXPECT_TRUE(notify1.received("STATUS=")) << "no STATUS= line";
   int status_messages = 0;
   const auto ext1 = readExtrinsics(dir + "/run1.lcm", &status_messages);
   ASSERT_FALSE(ext1.empty());
@@ -230,6 +235,8 @@ TEST(Runtime, ReadyPublishesStopsOnSigtermAndRestoresCalibrated) {
   double stop_s = 0;
   EXPECT_EQ(waitExit(run2, &notify2, std::chrono::seconds(5), &stop_s), 0);
   EXPECT_LT(stop_s, 1.0);
+  EXPECT_TRUE(notify2.received("STATUS=calibrated")) << "no STATUS= line saying calibrated";
+  EXPECT_TRUE(notify2.received("STOPPING=1"));
   const auto ext2 = readExtrinsics(dir + "/run2.lcm", &status_messages);
   ASSERT_GE(ext2.size(), 2u);
   for (const auto& m : ext2) EXPECT_EQ(m.status, int{vcalib::extrinsics_t::STATUS_CALIBRATED});
