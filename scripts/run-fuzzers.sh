@@ -59,10 +59,14 @@ for t in "${targets[@]}"; do
   bin=$build/tests/fuzz/fuzz_$t
   corpus=$(seed "$t")
   log=$work/$t.log
+  # Inputs up to 8 KB for the DBC parser: its opendbc seeds are up to 800 KB, and mutating whole
+  # files under ASan gives few executions; every construct of the format fits in 8 KB.
+  max_len=65536
+  [ "$t" = dbc ] && max_len=8192
   echo "=== fuzz_$t: ${seconds} s, seeds: $(ls "$corpus" | wc -l)"
   set +e
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 UBSAN_OPTIONS=print_stacktrace=1 \
-    "$bin" "$corpus" -max_total_time="$seconds" -max_len=65536 -timeout=20 -rss_limit_mb=2048 \
+    "$bin" "$corpus" -max_total_time="$seconds" -max_len="$max_len" -timeout=20 -rss_limit_mb=2048 \
     -print_final_stats=1 -artifact_prefix="$build/fuzz_${t}_" >"$log" 2>&1
   rc=$?
   set -e

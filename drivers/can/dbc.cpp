@@ -2,6 +2,7 @@
 #include "drivers/can/dbc.h"
 
 #include <charconv>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -708,8 +709,9 @@ class Parser {
       if (t.kind != Token::Kind::kWord || !parseI64(t.text, &v)) {
         // Some files write raw values as floats ("1.0"): accept integral ones.
         double d = 0;
-        if (t.kind == Token::Kind::kWord && parseDouble(t.text, &d) &&
-            d == static_cast<double>(static_cast<int64_t>(d))) {
+        // (Range check first: converting a double outside int64 is undefined behaviour.)
+        if (t.kind == Token::Kind::kWord && parseDouble(t.text, &d) && d >= -0x1p63 && d < 0x1p63 &&
+            d == std::trunc(d)) {
           v = static_cast<int64_t>(d);
         } else {
           error(t, "expected a raw value (integer) in VAL_, got '" + std::string(t.text) + "'");

@@ -202,6 +202,9 @@ INSTANTIATE_TEST_SUITE_P(
                   "raw value"},
         ErrorCase{"BO_ 1 M: 8 X\n SG_ A : 0|8@1+ (1,0) [0|1] \"\" X\nVAL_ 1 A 0 v;\n", 3, 12,
                   "value description"},
+        // Found by fuzz_dbc: a huge float raw value was converted to int64 (undefined).
+        ErrorCase{"BO_ 1 M: 8 X\n SG_ A : 0|8@1+ (1,0) [0|1] \"\" X\nVAL_ 1 A 7.7e60 \"v\";\n", 3,
+                  10, "raw value"},
         ErrorCase{"BO_ 1 M: 8 X\n SG_ A : 0|8@1+ (1,0) [0|1] \"\" X\nSIG_VALTYPE_ 1 A : 3;\n", 3,
                   20, "is not 0, 1"},
         ErrorCase{"BO_ 1 M: 8 X\n SG_ A : 0|8@1+ (1,0) [0|1] \"\" X\nSIG_VALTYPE_ 1 A : 1;\n", 3,
