@@ -49,10 +49,9 @@ void Notifier::close() {
 
 bool Notifier::notify(const std::string& message) {
   if (fd_ < 0) return false;
-  const ssize_t n =
-      ::sendto(fd_, message.data(), message.size(), MSG_DONTWAIT | MSG_NOSIGNAL,
-               reinterpret_cast<const sockaddr*>(address_.data()),
-               static_cast<socklen_t>(address_.size()));
+  const ssize_t n = ::sendto(fd_, message.data(), message.size(), MSG_DONTWAIT | MSG_NOSIGNAL,
+                             reinterpret_cast<const sockaddr*>(address_.data()),
+                             static_cast<socklen_t>(address_.size()));
   if (n == static_cast<ssize_t>(message.size())) return true;
   ++dropped_;
   return false;

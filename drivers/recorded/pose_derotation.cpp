@@ -19,8 +19,8 @@ DerotatedPair derotatePair(const CameraModel& camera, const PoseSample& pose_a,
   cv::eigen2cv(Eigen::Matrix3d(K * R_ab * K.inverse()), H);
   out.cur.t_ns = b.t_ns;
   out.cur.sequence = b.sequence;
-  cv::warpPerspective(b.gray, out.cur.gray, H, b.gray.size(), cv::INTER_LINEAR,
-                      cv::BORDER_CONSTANT, cv::Scalar(0));
+  cv::warpPerspective(b.gray, out.cur.gray, H, b.gray.size(), cv::INTER_LINEAR, cv::BORDER_CONSTANT,
+                      cv::Scalar(0));
   out.motion.speed_known = true;
   out.motion.distance_m = t_a.norm();
   const double dt_s = static_cast<double>(b.t_ns - a.t_ns) * 1e-9;

@@ -12,10 +12,10 @@ namespace vcalib::recorded {
 
 /// A frame pair made pure-translation with the true relative rotation.
 struct DerotatedPair {
-  Frame cur;                                        ///< frame b seen with camera a's orientation
-  PairMotion motion;                                ///< distance and speed from the poses
+  Frame cur;          ///< frame b seen with camera a's orientation
+  PairMotion motion;  ///< distance and speed from the poses
   Eigen::Vector3d motion_dir_C = Eigen::Vector3d::Zero();  ///< unit camera motion, camera a frame
-  double turn_deg = 0.0;                            ///< rotation removed, degrees
+  double turn_deg = 0.0;                                   ///< rotation removed, degrees
 };
 
 /// Warps frame b by K R_ab K^-1 (R_ab: camera b's axes in camera a's frame). The camera must have

@@ -6,8 +6,8 @@
 #include <random>
 #include <vector>
 
-#include <Eigen/Geometry>
 #include <gtest/gtest.h>
+#include <Eigen/Geometry>
 #include <opencv2/core/eigen.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -99,8 +99,8 @@ TEST(KittiPerPair, MotionDirectionAndHeightMatchThePoses) {
   VCALIB_REQUIRE_SHARED_DATA();
   RecordedDrive drive;
   std::string why;
-  ASSERT_TRUE(openRecordedDrive(vcalib::test::sharedDataDir() + "/kitti_odometry_turn", {},
-                                &drive, &why))
+  ASSERT_TRUE(
+      openRecordedDrive(vcalib::test::sharedDataDir() + "/kitti_odometry_turn", {}, &drive, &why))
       << why;
   ASSERT_TRUE(drive.camera);
   ASSERT_EQ(drive.frames->open(), 0);
