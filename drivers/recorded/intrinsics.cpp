@@ -36,18 +36,7 @@ bool fillModel(const std::vector<double>& K, const std::vector<double>& D, int w
       return fail(why, where + "distortion_coefficients: coefficient " + std::to_string(i + 1) +
                            " is non-zero; only k1 k2 p1 p2 k3 are supported");
   }
-  CameraModel c;
-  c.width = width;
-  c.height = height;
-  c.fx = K[0];
-  c.cx = K[2];
-  c.fy = K[4];
-  c.cy = K[5];
-  c.k1 = D[0];
-  c.k2 = D[1];
-  c.p1 = D[2];
-  c.p2 = D[3];
-  c.k3 = n >= 5 ? D[4] : 0.0;
+  const CameraModel c = cameraFromMatrices(width, height, K, D);
   std::string problem;
   if (!c.isValid(&problem)) return fail(why, where + problem);
   *camera = c;
@@ -197,6 +186,23 @@ bool saveIntrinsicsOpenCv(const std::string& path, const CameraModel& camera, st
     return fail(why, path + ": OpenCV FileStorage: " + e.what());
   }
   return true;
+}
+
+CameraModel cameraFromMatrices(int width, int height, const std::vector<double>& K,
+                               const std::vector<double>& D) {
+  CameraModel c;
+  c.width = width;
+  c.height = height;
+  c.fx = K[0];
+  c.cx = K[2];
+  c.fy = K[4];
+  c.cy = K[5];
+  c.k1 = D[0];
+  c.k2 = D[1];
+  c.p1 = D[2];
+  c.p2 = D[3];
+  c.k3 = D.size() >= 5 ? D[4] : 0.0;
+  return c;
 }
 
 bool checkImageSize(const CameraModel& camera, int width, int height, const std::string& where,

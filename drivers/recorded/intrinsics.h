@@ -2,6 +2,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "estimator/camera_model.h"
 
@@ -23,6 +24,12 @@ bool parseIntrinsics(const std::string& text, const std::string& name, CameraMod
 /// Writes `camera` as OpenCV FileStorage YAML (the format loadIntrinsics reads back exactly).
 /// False with the reason in *why when the model is invalid or the file cannot be written.
 bool saveIntrinsicsOpenCv(const std::string& path, const CameraModel& camera, std::string* why);
+
+/// A camera model from a row-major 3x3 camera matrix K (fx = K[0], cx = K[2], fy = K[4],
+/// cy = K[5]) and OpenCV distortion coefficients D (k1 k2 p1 p2 [k3]; a missing k3 is 0).
+/// K needs 9 values and D 4 or more; the caller checks them and the result (isValid).
+CameraModel cameraFromMatrices(int width, int height, const std::vector<double>& K,
+                               const std::vector<double>& D);
 
 /// Checks that an image of width x height matches the intrinsics' image size; false with a
 /// message naming `where` and both sizes.

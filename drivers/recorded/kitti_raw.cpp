@@ -8,6 +8,7 @@
 
 #include "drivers/log.h"
 #include "drivers/recorded/image_folder_source.h"
+#include "drivers/recorded/intrinsics.h"
 #include "drivers/recorded/text_file.h"
 #include "drivers/recorded/timestamps.h"
 
@@ -75,15 +76,7 @@ bool parseKittiRawCalib(std::string_view text, const std::string& name, int came
     c.cy = P[6];
   } else if (s_raw[0] == width && s_raw[1] == height) {
     if (!numbers("K_" + cam, 9, &K) || !numbers("D_" + cam, 5, &D)) return false;
-    c.fx = K[0];
-    c.cx = K[2];
-    c.fy = K[4];
-    c.cy = K[5];
-    c.k1 = D[0];
-    c.k2 = D[1];
-    c.p1 = D[2];
-    c.p2 = D[3];
-    c.k3 = D[4];
+    c = cameraFromMatrices(width, height, K, D);
   } else {
     return fail(why, name + ": images are " + std::to_string(width) + "x" + std::to_string(height) +
                          ", neither S_rect_" + cam + " (" + std::to_string(std::lround(s_rect[0])) +
