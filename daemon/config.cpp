@@ -371,6 +371,20 @@ void parseAll(Ctx* ctx, const YAML::Node& root, DaemonConfig* c) {
     check(ctx, m, "method", c->method == "vcalib" || c->method == "opencv-baseline",
           "unknown method \"" + c->method + "\" (vcalib, opencv-baseline)");
     CalibratorOptions& e = c->estimator;
+    std::string tracker = "klt";
+    m.string("tracker", &tracker);
+    check(ctx, m, "tracker", tracker == "klt" || tracker == "block_matching",
+          "unknown tracker \"" + tracker + "\" (klt, block_matching)");
+    e.measurer.tracker.method = tracker == "block_matching" ? TrackerOptions::Method::kBlockMatching
+                                                            : TrackerOptions::Method::kKlt;
+    RectifyOptions& roi = e.measurer.rectify;
+    m.number("road_roi_min_m", &roi.roi_min_range_m);
+    m.number("road_roi_max_m", &roi.roi_max_range_m);
+    m.number("road_roi_lateral_m", &roi.roi_max_lateral_m);
+    check(ctx, m, "road_roi_min_m", roi.roi_min_range_m >= 0.0, "must be >= 0");
+    check(ctx, m, "road_roi_max_m", roi.roi_max_range_m > roi.roi_min_range_m,
+          "must be > road_roi_min_m");
+    check(ctx, m, "road_roi_lateral_m", roi.roi_max_lateral_m > 0.0, "must be > 0");
     m.number("max_rotation_from_nominal_deg", &e.max_rotation_from_nominal_deg);
     m.number("max_height_error_frac", &e.max_height_error_frac);
     m.number("invalid_hysteresis_deg", &e.invalid_hysteresis_deg);

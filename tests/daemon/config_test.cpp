@@ -122,6 +122,22 @@ struct BadCase {
   const char* expected;     // substring of the error
 };
 
+// GIVEN a narrow-angle camera's estimator keys WHEN parsed THEN the tracker and the road region
+// reach the estimator's options; the defaults stay KLT and 1-8 m.
+TEST(Config, EstimatorTrackerAndRoadRegion) {
+  const DaemonConfig d = parse(kMinimal);
+  EXPECT_EQ(d.estimator.measurer.tracker.method, TrackerOptions::Method::kKlt);
+  EXPECT_DOUBLE_EQ(d.estimator.measurer.rectify.roi_min_range_m, 1.0);
+  EXPECT_DOUBLE_EQ(d.estimator.measurer.rectify.roi_max_range_m, 8.0);
+  const DaemonConfig c = parse(std::string(kMinimal) +
+                               "estimator: {tracker: block_matching, road_roi_min_m: 5, "
+                               "road_roi_max_m: 20, road_roi_lateral_m: 3}\n");
+  EXPECT_EQ(c.estimator.measurer.tracker.method, TrackerOptions::Method::kBlockMatching);
+  EXPECT_DOUBLE_EQ(c.estimator.measurer.rectify.roi_min_range_m, 5.0);
+  EXPECT_DOUBLE_EQ(c.estimator.measurer.rectify.roi_max_range_m, 20.0);
+  EXPECT_DOUBLE_EQ(c.estimator.measurer.rectify.roi_max_lateral_m, 3.0);
+}
+
 TEST(Config, EveryValueIsChecked) {
   const BadCase cases[] = {
       {"gating: {min_speed_m_s: -1}", "gating.min_speed_m_s: must be >= 0"},
@@ -130,6 +146,9 @@ TEST(Config, EveryValueIsChecked) {
       {"gating: {max_vehicle_gap_ms: .nan}", "gating.max_vehicle_gap_ms: not a finite number"},
       {"estimator: {method: magic}", "estimator.method: unknown method"},
       {"estimator: {min_measurements: 0}", "estimator.min_measurements: must be >= 1"},
+      {"estimator: {tracker: sift}", "estimator.tracker: unknown tracker"},
+      {"estimator: {road_roi_min_m: 9}", "estimator.road_roi_max_m: must be > road_roi_min_m"},
+      {"estimator: {road_roi_lateral_m: 0}", "estimator.road_roi_lateral_m: must be > 0"},
       {"estimator: {min_measurements: 2.5}", "estimator.min_measurements: not an integer"},
       {"drift: {warning_deg: 2, alarm_deg: 1}", "drift.alarm_deg"},
       {"drift: {reference: {pitch_deg: 100}}", "drift.reference.pitch_deg: must be in"},
