@@ -392,6 +392,9 @@ void parseAll(Ctx* ctx, const YAML::Node& root, DaemonConfig* c) {
     m.number("max_spread_deg", &e.max_spread_deg);
     m.number("drift_threshold_deg", &e.drift_threshold_deg);
     m.number("drift_min_duration_s", &e.drift_min_duration_s);
+    m.number("drift_window_s", &e.drift_window_s);
+    m.integer("drift_min_samples", &e.drift_min_samples);
+    m.number("drift_height_threshold_frac", &e.drift_height_threshold_frac);
     check(ctx, m, "max_rotation_from_nominal_deg", e.max_rotation_from_nominal_deg > 0.0,
           "must be > 0");
     check(ctx, m, "max_height_error_frac", e.max_height_error_frac > 0.0, "must be > 0");
@@ -400,6 +403,11 @@ void parseAll(Ctx* ctx, const YAML::Node& root, DaemonConfig* c) {
     check(ctx, m, "max_spread_deg", e.max_spread_deg > 0.0, "must be > 0");
     check(ctx, m, "drift_threshold_deg", e.drift_threshold_deg > 0.0, "must be > 0");
     check(ctx, m, "drift_min_duration_s", e.drift_min_duration_s >= 0.0, "must be >= 0");
+    check(ctx, m, "drift_window_s", e.drift_window_s > 0.0 && e.drift_window_s <= 600.0,
+          "must be in (0, 600]");
+    check(ctx, m, "drift_min_samples", e.drift_min_samples >= 1, "must be >= 1");
+    check(ctx, m, "drift_height_threshold_frac", e.drift_height_threshold_frac > 0.0,
+          "must be > 0");
     m.finish();
   }
   {

@@ -45,6 +45,23 @@ TEST(Config, MinimalSimConfigGetsDefaults) {
   EXPECT_TRUE(c.gating.require_vehicle);
 }
 
+// The drift window of the estimator: defaults, and set for a slow processor (fewer measurements/s).
+TEST(Config, EstimatorDriftWindow) {
+  const DaemonConfig d = parse(kMinimal);
+  EXPECT_DOUBLE_EQ(d.estimator.drift_window_s, CalibratorOptions{}.drift_window_s);
+  EXPECT_EQ(d.estimator.drift_min_samples, CalibratorOptions{}.drift_min_samples);
+  EXPECT_DOUBLE_EQ(d.estimator.drift_height_threshold_frac,
+                   CalibratorOptions{}.drift_height_threshold_frac);
+  const DaemonConfig c = parse(std::string(kMinimal) +
+                               "estimator: {drift_window_s: 10, drift_min_samples: 12, "
+                               "drift_height_threshold_frac: 0.5}\n");
+  EXPECT_DOUBLE_EQ(c.estimator.drift_window_s, 10.0);
+  EXPECT_EQ(c.estimator.drift_min_samples, 12);
+  EXPECT_DOUBLE_EQ(c.estimator.drift_height_threshold_frac, 0.5);
+  std::string why;
+  EXPECT_TRUE(c.estimator.isValid(&why)) << why;
+}
+
 TEST(Config, FullV4l2CanConfig) {
   const DaemonConfig c = parse(R"(
 camera:
@@ -150,6 +167,10 @@ TEST(Config, EveryValueIsChecked) {
       {"estimator: {road_roi_min_m: 9}", "estimator.road_roi_max_m: must be > road_roi_min_m"},
       {"estimator: {road_roi_lateral_m: 0}", "estimator.road_roi_lateral_m: must be > 0"},
       {"estimator: {min_measurements: 2.5}", "estimator.min_measurements: not an integer"},
+      {"estimator: {drift_window_s: 0}", "estimator.drift_window_s: must be in (0, 600]"},
+      {"estimator: {drift_min_samples: 0}", "estimator.drift_min_samples: must be >= 1"},
+      {"estimator: {drift_height_threshold_frac: -1}",
+       "estimator.drift_height_threshold_frac: must be > 0"},
       {"drift: {warning_deg: 2, alarm_deg: 1}", "drift.alarm_deg"},
       {"drift: {reference: {pitch_deg: 100}}", "drift.reference.pitch_deg: must be in"},
       {"output: {lcm_url: \"tcp://x\"}", "output.lcm_url: unknown LCM provider"},
