@@ -6,11 +6,10 @@ work=$(dirname "$0")
 . "$work/env.sh"
 modprobe_() { modprobe -d "$VCALIB_HIL_CACHE/root" "$@"; }
 pass=0; fail=0
-check() {  # check NAME COMMAND...: runs the command, prints one line
-  local name=$1; shift
-  if [ -n "$VCALIB_CHECKS" ] && ! grep -qw "$name" <<<"$VCALIB_CHECKS"; then return 0; fi
-  if "$@" > "$work/$name.log" 2>&1; then echo "PASS $name"; pass=$((pass + 1));
-  else echo "FAIL $name"; sed 's/^/    /' "$work/$name.log" | tail -n 25; fail=$((fail + 1)); fi
+check() {  # check NAME COMMAND...: runs the command, prints one line "PASS|FAIL NAME (N s)"
+  local name=$1; shift; local s0=$SECONDS
+  if "$@" > "$work/$name.log" 2>&1; then echo "PASS $name ($((SECONDS - s0)) s)"; pass=$((pass + 1));
+  else echo "FAIL $name ($((SECONDS - s0)) s)"; sed 's/^/    /' "$work/$name.log" | tail -n 25; fail=$((fail + 1)); fi
 }
 
 setup_lo() { ip link set lo up && ip route add 239.0.0.0/8 dev lo; }
@@ -48,6 +47,7 @@ gpio_value() {  # gpio_value OFFSET: the value the simulator sees on that line
 }
 
 echo "guest: kernel $(uname -r), $(nproc) cpus"
+# The environment checks always run (the vcalibd checks need them); checks.sh picks its own.
 check env_lo_multicast setup_lo
 check env_vcan setup_can
 check env_vivid setup_video

@@ -2,6 +2,7 @@
 # Guest /init (busybox): mounts the host root read-only over 9p, a read-write work share, chroots
 # into it, runs the test script and powers off. The exit code goes to $work/rc.
 export PATH=/bin
+echo "hil-init: kernel booted, init running"  # run.sh tells "qemu could not start" from this
 mount -t proc proc /proc
 mount -t sysfs sys /sys
 mount -t devtmpfs dev /dev

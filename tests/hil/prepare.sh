@@ -17,10 +17,13 @@ common=${ver%-amd64}-common
 stamp="$cache/ready-$ver"
 if [ -f "$stamp" ]; then echo "$ver"; exit 0; fi
 
-mkdir -p "$cache/dl" "$cache/root" "$cache/src"
-(cd "$cache/dl" && apt-get download -q "linux-image-$ver" "linux-headers-$ver" "linux-headers-$common" \
-   "linux-kbuild-$series" "linux-source-$series" >/dev/null 2>&1)
-for d in "$cache"/dl/linux-image-"$ver"_*.deb "$cache"/dl/linux-headers-*.deb "$cache"/dl/linux-kbuild-*.deb; do
+# One download folder per kernel version, so that a later version never mixes with this one.
+dl="$cache/dl-$ver"
+rm -rf "$dl" "$cache/src" && mkdir -p "$dl" "$cache/root" "$cache/src"
+(cd "$dl" && apt-get download -q "linux-image-$ver" "linux-headers-$ver" "linux-headers-$common" \
+   "linux-kbuild-$series" "linux-source-$series" >/dev/null 2>&1) ||
+  { echo "prepare.sh: apt-get download of Debian's linux-image/headers/kbuild/source $ver failed" >&2; exit 1; }
+for d in "$dl"/linux-image-*.deb "$dl"/linux-headers-*.deb "$dl"/linux-kbuild-*.deb; do
   dpkg-deb -x "$d" "$cache/root"
 done
 depmod -b "$cache/root" "$ver"
@@ -32,7 +35,7 @@ tail -c +"$((off + 1))" "$vmlinuz" | xz -dc --single-stream > "$cache/vmlinux-$v
 head -c 4 "$cache/vmlinux-$ver" | grep -q ELF || { echo "prepare.sh: no ELF kernel extracted from $vmlinuz" >&2; exit 1; }
 
 # gpio-sim and irq_sim are not in Debian's kernel: build them from linux-source against the headers.
-dpkg-deb --fsys-tarfile "$cache"/dl/linux-source-"$series"_*.deb | tar -x -C "$cache/src" --wildcards '*.tar.xz'
+dpkg-deb --fsys-tarfile "$dl"/linux-source-"$series"_*.deb | tar -x -C "$cache/src" --wildcards '*.tar.xz'
 src=linux-source-$series
 tar -xJf "$cache/src/usr/src/$src.tar.xz" -C "$cache/src" "$src/drivers/gpio/gpio-sim.c" \
   "$src/drivers/gpio/gpiolib.h" "$src/kernel/irq/irq_sim.c"

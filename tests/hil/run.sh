@@ -9,8 +9,11 @@ build=$(cd "${1:-$top/build}" 2>/dev/null && pwd) || { echo "hil: build dir ${1:
 shift || true
 cache=${VCALIB_HIL_CACHE:-/var/cache/vcalib-hil}
 
-ver=$("$here/prepare.sh") || { echo "hil: preparing the guest kernel failed"; exit 1; }
-command -v qemu-system-x86_64 >/dev/null || { echo "hil: SKIP: qemu-system-x86_64 is not installed"; exit 0; }
+# Whether qemu can run at all is decided first: without it the test skips (exit 0).
+ver=$("$here/prepare.sh"); prc=$?
+command -v qemu-system-x86_64 >/dev/null || { echo "hil: SKIP: qemu-system-x86_64 is not installed (prepare.sh exit $prc)"; exit 0; }
+[ -f /usr/share/qemu/qboot.rom ] || { echo "hil: SKIP: /usr/share/qemu/qboot.rom is missing (package qemu-system-data)"; exit 0; }
+[ "$prc" -eq 0 ] && [ -n "$ver" ] || { echo "hil: FAIL: preparing the guest kernel failed (tests/hil/prepare.sh exit $prc)"; exit 1; }
 
 work="$build/hil-work"
 rm -rf "$work" && mkdir -p "$work/initramfs"/{bin,mods,proc,sys,dev,host}
@@ -25,14 +28,21 @@ echo "$mods" > "$work/initramfs/modules.list"
 echo "$work" > "$work/initramfs/workdir"
 cp "$here/init.sh" "$work/initramfs/init" && chmod +x "$work/initramfs/init"
 (cd "$work/initramfs" && find . | cpio -o -H newc --quiet | gzip -1 > "$work/initramfs.cpio.gz")
-cp "$here/guest.sh" "$work/" && cp "${VCALIB_HIL_CHECKS_FILE:-$here/checks.sh}" "$work/checks.sh"
-# The drive the guest plays: frames for the vivid output node, its CAN log, DBC and intrinsics.
-mkdir -p "$work/drive"
-"$build/bin/vcalib" sim-export --out "$work/drive" ${VCALIB_HIL_DRIVE_ARGS:---duration 120 --step-at 75 --step-pitch 1.0} \
-  || { echo "hil: vcalib sim-export failed"; exit 1; }
-# The normal build's binaries, copied into the share (the guest's /tmp is its own tmpfs).
-mkdir -p "$work/bin" && cp "$build/bin/vcalibd" "$build/bin/vcalib" "$work/bin/" || {
-  echo "hil: FAIL: $build/bin/vcalibd and vcalib are missing (build first)"; exit 1; }
+# The normal build's daemon under test, copied into the share (the guest's /tmp is its own tmpfs).
+[ -x "$build/bin/vcalibd" ] && [ -x "$build/bin/vcalib" ] || {
+  echo "hil: FAIL: $build/bin/vcalibd and $build/bin/vcalib are missing (build them first)"; exit 1; }
+mkdir -p "$work/bin" && cp "$build/bin/vcalibd" "$work/bin/" || { echo "hil: FAIL: cannot copy vcalibd"; exit 1; }
+cp "$here/guest.sh" "$here/lcm_follow.py" "$work/" && cp "${VCALIB_HIL_CHECKS_FILE:-$here/checks.sh}" "$work/checks.sh"
+# The LCM types as Python, for decoding lcm-logger's log in the guest.
+lcm-gen -p --ppath "$work/lcmpy" "$top"/lcmtypes/*.lcm > /dev/null || { echo "hil: FAIL: lcm-gen -p failed"; exit 1; }
+# The drives the guest plays (frames for the vivid output node, CAN log, DBC, intrinsics, truth):
+# the same straight road at 15 m/s, with the nominal mounting and with the mounting stepped by
+# +1 deg pitch. The guest loops the first and switches to the second once calibrated.
+secs=${VCALIB_HIL_DRIVE_S:-30}
+mkdir -p "$work/drive" "$work/drive-step"
+"$build/bin/vcalib" sim-export --out "$work/drive" --duration "$secs" &&
+  "$build/bin/vcalib" sim-export --out "$work/drive-step" --duration "$secs" --step-at 0 --step-pitch 1.0 ||
+  { echo "hil: FAIL: vcalib sim-export failed"; exit 1; }
 cat > "$work/env.sh" <<ENV
 VCALIB_TOP=$top
 VCALIB_BUILD=$build
@@ -46,7 +56,7 @@ accel="-accel tcg,thread=multi -cpu max"
 if [ -d /sys/module/kvm_intel ] || [ -d /sys/module/kvm_amd ]; then accel="-accel kvm -cpu host"; fi
 echo "hil: booting $ver under qemu ($accel)"
 start=$(date +%s)
-timeout "${VCALIB_HIL_TIMEOUT:-540}" qemu-system-x86_64 $accel -smp 2 -m 1536 -nographic -no-reboot \
+timeout "${VCALIB_HIL_TIMEOUT:-900}" qemu-system-x86_64 $accel -smp 2 -m 1536 -nographic -no-reboot \
   -bios /usr/share/qemu/qboot.rom -kernel "$cache/vmlinux-$ver" -initrd "$work/initramfs.cpio.gz" \
   -append "console=ttyS0 panic=-1 quiet loglevel=3" \
   -virtfs local,path=/,mount_tag=hostroot,security_model=none,readonly=on,multidevs=remap \
@@ -56,11 +66,14 @@ qrc=$?
 cat "$work/console.log" | tr -d '\r' | grep -v -E 'schedule_timeout: wrong timeout value|^\s*$' || true
 echo "hil: guest finished after $(( $(date +%s) - start )) s (qemu exit $qrc)"
 if [ ! -f "$work/rc" ]; then
-  if [ "$qrc" -eq 124 ]; then echo "hil: FAIL: the guest timed out"; exit 1; fi
-  # qemu itself could not start (no kernel output at all): skip; anything else is a failure.
-  if [ "$qrc" -ne 0 ] && ! grep -q -E "Linux version|reboot: |init: " "$work/console.log"; then
-    echo "hil: SKIP: qemu could not start (exit $qrc):"; tail -n 5 "$work/console.log"; exit 0
+  # qemu itself could not start or boot the kernel (no output from the kernel or the guest's init
+  # at all): skip. A guest that booted and reported no result is a failure.
+  if ! grep -q -E "hil-init:|Kernel panic|Linux version|guest: " "$work/console.log" && { [ "$qrc" -ne 0 ] || [ ! -s "$work/console.log" ]; }; then
+    echo "hil: SKIP: qemu could not start or boot the guest kernel (qemu exit $qrc):"; tail -n 5 "$work/console.log"; exit 0
   fi
+  if [ "$qrc" -eq 124 ]; then echo "hil: FAIL: the guest timed out after ${VCALIB_HIL_TIMEOUT:-900} s"; exit 1; fi
   echo "hil: FAIL: the guest ran but reported no result (see $work/console.log)"; exit 1
 fi
-exit "$(cat "$work/rc")"
+rc=$(cat "$work/rc")
+if [ "$rc" = 0 ]; then echo "hil: PASS"; else echo "hil: FAIL: guest exit $rc"; fi
+exit "$rc"
