@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <mutex>
+#include <optional>
 #include <thread>
 #include <vector>
 
@@ -83,7 +84,7 @@ class Daemon {
   void processingThread();
   void publish(int64_t now_ns);
   void save();
-  std::string summary(const Calibration& c) const;
+  static std::string summary(const Calibration& c, int64_t pairs_used, DriftLevel drift);
   void printFinal();
 
   DaemonConfig config_;
@@ -105,17 +106,32 @@ class Daemon {
   std::atomic<bool> stop_{false};
   std::atomic<bool> capture_done_{false};
   std::atomic<bool> processing_done_{false};
+  std::atomic<bool> can_done_{false};
   std::atomic<bool> status_changed_{false};
   std::atomic<int> fatal_exit_{0};
   Heartbeat hb_capture_, hb_can_, hb_processing_;
   std::vector<Frame> prerendered_;               ///< camera.sim.prerender: the whole drive
   std::atomic<int64_t> sim_clock_offset_ns_{0};  ///< realtime sim: monotonic = frame t_ns + this
-  std::vector<int64_t> fed_frame_mono_ns_;       ///< fed since the last publish (pipeline lock)
+  std::vector<int64_t> fed_frame_mono_ns_;       ///< fed since the last publish (snapshot lock)
   std::atomic<int64_t> sim_frame_index_{0};
   std::atomic<double> render_cpu_s_{0.0};
   std::atomic<int64_t> can_frames_{0}, can_errors_{0}, newest_sample_mono_ns_{-1};
   std::vector<double> latency_ms_;         ///< frame timestamp -> publish, every fed frame
   std::vector<double> latency_newest_ms_;  ///< same for the newest fed frame of each publish
+  // The pipeline's outputs after the newest processed frame. The main thread publishes and saves
+  // from it, so it never waits for an estimator step (which holds pipeline_mutex_ and can take
+  // longer than the one second a stop has on a slow CPU).
+  struct Snapshot {
+    Calibration calibration;
+    ExtrinsicsExtras extras;
+    PipelineCounters counters;
+    DriftLevel drift_level = DriftLevel::kOk;
+    std::optional<PersistedState> state;  ///< when a state directory is configured
+  };
+  void takeSnapshot();  ///< caller holds pipeline_mutex_ (or no other thread runs)
+  Snapshot snapshot() const;
+  mutable std::mutex snapshot_mutex_;
+  Snapshot snapshot_;
   // Publishing period state.
   int64_t last_publish_ns_ = 0;
   int64_t last_frames_ = 0;
@@ -240,6 +256,7 @@ int Daemon::setUp() {
       VCALIB_LOG_WARN(kLog, "CAN %s: %s (retrying)", config_.vehicle.interface.c_str(),
                       can_->lastError().c_str());
   }
+  takeSnapshot();  // what the first publish shows: nominal, or the restored state
   return 0;
 }
 
@@ -308,6 +325,7 @@ void Daemon::canThread() {
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
     }
   }
+  can_done_ = true;
 }
 
 void Daemon::processingThread() {
@@ -326,13 +344,33 @@ void Daemon::processingThread() {
     std::lock_guard<std::mutex> lock(pipeline_mutex_);
     for (const VehicleSample& s : inbox_.take()) pipeline_->addVehicleSample(s);
     const FrameResult& r = pipeline_->addFrame(f);
-    if (r.fed) fed_frame_mono_ns_.push_back(frame_mono_ns);
+    if (r.fed) {
+      std::lock_guard<std::mutex> snap(snapshot_mutex_);
+      fed_frame_mono_ns_.push_back(frame_mono_ns);
+    }
     if (r.status_changed || r.drift_level_changed) status_changed_ = true;
+    takeSnapshot();
   }
   processing_done_ = true;
 }
 
-std::string Daemon::summary(const Calibration& c) const {
+void Daemon::takeSnapshot() {
+  Snapshot s;
+  s.calibration = pipeline_->calibration();
+  s.extras = pipeline_->extras();
+  s.counters = pipeline_->counters();
+  s.drift_level = pipeline_->drift().level();
+  if (store_) s.state = pipeline_->persistedState();
+  std::lock_guard<std::mutex> lock(snapshot_mutex_);
+  snapshot_ = std::move(s);
+}
+
+Daemon::Snapshot Daemon::snapshot() const {
+  std::lock_guard<std::mutex> lock(snapshot_mutex_);
+  return snapshot_;
+}
+
+std::string Daemon::summary(const Calibration& c, int64_t pairs_used, DriftLevel drift) {
   char buf[256];
   const auto& m = c.mount;
   std::snprintf(buf, sizeof buf,
@@ -340,22 +378,23 @@ std::string Daemon::summary(const Calibration& c) const {
                 "drift %s",
                 toString(c.status), c.progress_pct, m.yaw_deg, m.pitch_deg, m.roll_deg,
                 c.height_m ? (std::to_string(*c.height_m).substr(0, 5) + " m").c_str() : "unknown",
-                static_cast<long long>(pipeline_->counters().frame_pairs_used),
-                toString(pipeline_->drift().level()));
+                static_cast<long long>(pairs_used), toString(drift));
   return buf;
 }
 
 void Daemon::publish(int64_t now_ns) {
-  Calibration cal;
-  ExtrinsicsExtras extras;
-  HealthReport h;
+  Snapshot snap;
   std::vector<int64_t> fed_frames_mono_ns;
   {
-    std::lock_guard<std::mutex> lock(pipeline_mutex_);
+    std::lock_guard<std::mutex> lock(snapshot_mutex_);
     fed_frames_mono_ns.swap(fed_frame_mono_ns_);
-    cal = pipeline_->calibration();
-    extras = pipeline_->extras();
-    const PipelineCounters& n = pipeline_->counters();
+    snap = snapshot_;
+  }
+  const Calibration& cal = snap.calibration;
+  const ExtrinsicsExtras& extras = snap.extras;
+  HealthReport h;
+  {
+    const PipelineCounters& n = snap.counters;
     const double dt_s = static_cast<double>(now_ns - last_publish_ns_) * 1e-9;
     const double cpu = cpuSeconds(CLOCK_PROCESS_CPUTIME_ID);
     h.frame_rate_hz = dt_s > 0 ? static_cast<double>(n.frames - last_frames_) / dt_s : 0.0;
@@ -371,7 +410,7 @@ void Daemon::publish(int64_t now_ns) {
     last_cpu_s_ = cpu;
     last_process_ms_sum_ = n.process_ms_sum;
     last_pairs_used_ = n.frame_pairs_used;
-    h.summary = summary(cal);
+    h.summary = summary(cal, n.frame_pairs_used, snap.drift_level);
   }
   last_publish_ns_ = now_ns;
   lcm_->publishExtrinsics(toExtrinsicsMessage(cal, extras));
@@ -403,13 +442,11 @@ void Daemon::publish(int64_t now_ns) {
 
 void Daemon::save() {
   if (!store_) return;
-  PersistedState s;
-  {
-    std::lock_guard<std::mutex> lock(pipeline_mutex_);
-    s = pipeline_->persistedState();
-  }
+  const Snapshot snap = snapshot();
+  if (!snap.state) return;
   std::string why;
-  if (store_->save(s, &why) != 0) VCALIB_LOG_WARN(kLog, "state not saved: %s", why.c_str());
+  if (store_->save(*snap.state, &why) != 0)
+    VCALIB_LOG_WARN(kLog, "state not saved: %s", why.c_str());
 }
 
 void Daemon::printFinal() {
@@ -509,21 +546,45 @@ int Daemon::run() {
     }
     if (options_.print_progress && now >= next_progress) {
       next_progress += 1'000'000'000;
-      std::lock_guard<std::mutex> lock(pipeline_mutex_);
+      const Snapshot snap = snapshot();
+      const std::string line =
+          summary(snap.calibration, snap.counters.frame_pairs_used, snap.drift_level);
       const int64_t done = sim_frame_index_;
       if (sim_)
         std::printf("[%5.1f%%] t=%6.2fs  %s\n", 100.0 * done / sim_->frameCount(),
-                    static_cast<double>(pipeline_->calibration().t_ns) * 1e-9,
-                    summary(pipeline_->calibration()).c_str());
+                    static_cast<double>(snap.calibration.t_ns) * 1e-9, line.c_str());
       else
-        std::printf("%s\n", summary(pipeline_->calibration()).c_str());
+        std::printf("%s\n", line.c_str());
       std::fflush(stdout);
     }
     if (processing_done_) break;  // end of a simulated drive
   }
+  const int64_t stop_ns = monotonicNs();
   stop_ = true;
   queue_.close();
+  // Stop within one second (RuntimeOptions::stop_wait_ms): every thread ends within ~100 ms
+  // (read timeouts), the processing thread after the frame in progress, but on a slow CPU one
+  // estimator step can take longer. Past the deadline, the state of the newest processed frame
+  // is saved and the process ends without waiting for the threads.
+  const int64_t stop_wait_ns = static_cast<int64_t>(std::max(0, options_.stop_wait_ms)) * 1'000'000;
+  auto threadsDone = [&] { return processing_done_ && capture_done_ && (!can_ || can_done_); };
+  while (!threadsDone() && monotonicNs() - stop_ns < stop_wait_ns)
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  if (!threadsDone()) {
+    save();  // the snapshot of the newest processed frame
+    if (gpio_calibrated_) gpio_calibrated_->close();
+    if (gpio_alarm_) gpio_alarm_->close();
+    VCALIB_LOG_WARN(kLog,
+                    "processing still busy %lld ms after the stop request: saved the state of the "
+                    "newest processed frame, exiting without waiting (%.0f ms)",
+                    static_cast<long long>(stop_wait_ns / 1'000'000),
+                    static_cast<double>(monotonicNs() - stop_ns) * 1e-6);
+    std::fflush(stdout);
+    std::fflush(stderr);
+    std::_Exit(exit_code);  // the threads still use the pipeline: no destructors
+  }
   for (auto& t : threads) t.join();
+  takeSnapshot();  // the threads are joined: the pipeline is ours
   publish(monotonicNs());
   save();
   if (gpio_calibrated_) gpio_calibrated_->close();
@@ -542,11 +603,12 @@ int Daemon::run() {
                     "run: %.1f s wall, CPU %.1f s (%.0f%% of one core; simulator rendering %.1f s "
                     "of it), peak RSS %ld MiB, frame timestamp -> LCM publish latency: every fed "
                     "frame median %.0f p95 %.0f ms (%zu), newest per publish median %.0f p95 "
-                    "%.0f ms, queue drops %lld",
+                    "%.0f ms, queue drops %lld; stopped in %.0f ms",
                     wall_s, cpu_s, 100.0 * cpu_s / std::max(wall_s, 1e-9), render_cpu_s_.load(),
                     ru.ru_maxrss / 1024, quantile(latency_ms_, 0.5), quantile(latency_ms_, 0.95),
                     latency_ms_.size(), quantile(latency_newest_ms_, 0.5),
-                    quantile(latency_newest_ms_, 0.95), static_cast<long long>(queue_.dropped()));
+                    quantile(latency_newest_ms_, 0.95), static_cast<long long>(queue_.dropped()),
+                    static_cast<double>(monotonicNs() - stop_ns) * 1e-6);
   if (options_.print_progress) printFinal();
   return exit_code;
 }

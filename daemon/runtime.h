@@ -11,10 +11,16 @@ namespace vcalib {
 /// Options of a daemon run that do not belong in the configuration file.
 struct RuntimeOptions {
   bool print_progress = false;  ///< a summary line per second on stdout (the demo)
+  /// How long a stop (SIGTERM/SIGINT) waits for the threads (the processing thread finishes the
+  /// frame in progress). Past it, the state of the newest processed frame is saved and the
+  /// process exits at once (std::_Exit), so that a slow estimator step cannot delay the exit
+  /// beyond one second.
+  int stop_wait_ms = 300;
 };
 
 /// Runs vcalibd until SIGTERM/SIGINT (or the end of a simulated drive). Returns the process exit
-/// code: 0, 78 (configuration), 69 (LCM/GPIO unavailable), 74 (camera I/O).
+/// code: 0, 78 (configuration), 69 (LCM/GPIO unavailable), 74 (camera I/O). A stop that cannot
+/// wait for the frame in progress (see stop_wait_ms) ends the process instead of returning.
 int runDaemon(const DaemonConfig& config, const RuntimeOptions& options);
 
 }  // namespace vcalib
