@@ -170,7 +170,7 @@ check_drift_alarm() {
   local t0; t0=$(now_us)
   play "$drive_step"; echo "step: playing $(basename "$drive_step") (truth $(truth_of "$drive_step"))"
   wait_for 360 eval 'tl_has E $t0 " status=recalibrating " && [ "$(count_settled $t0 "^[a-z]+ alarm [01] 1$")" -gt 0 ]'
-  local r a; r=$(tl_first E "$t0" ' status=recalibrating '); a=$(tl_first E "$t0" ' drift=alarm ')
+  local r a; r=$(tl_first E "$t0" ' status=recalibrating '); a=$(tl_first E "$t0" ' drift=alarm$')
   echo "first recalibrating: ${r:-none}"
   echo "first drift alarm:   ${a:-none}"
   echo "drift alarm line high in $(count_settled "$t0" "^[a-z]+ alarm [01] 1$") settled alarm messages, low in $(count_settled "$t0" "^[a-z]+ alarm [01] 0$")"
