@@ -110,6 +110,9 @@ bool Pipeline::restore(const PersistedState& s, std::string* why) {
   if (!calibrator_->restore(s.calibrator, &reason)) return fail("estimator: " + reason);
   // A configured reference wins over the persisted first-converged one.
   if (!options_.drift_reference && s.reference_R_VtoC) drift_.setReference(*s.reference_R_VtoC);
+  // The drift level of the restored estimate, before any new frame: a restart must not publish
+  // "ok" (nor drop the alarm line) while the restored estimate is in alarm.
+  drift_.update(calibrator_->calibration());
   restored_rejections_ = s.rejections;
   restored_frames_ = s.frames;
   restored_pairs_used_ = s.frame_pairs_used;

@@ -185,6 +185,23 @@ TEST(Pipeline, PersistAndRestore) {
   EXPECT_NE(why.find("estimator"), std::string::npos);
 }
 
+// GIVEN a state saved while the estimate was 3 deg from its reference WHEN restored THEN the
+// drift level is "alarm" at once, before any frame (a restart must not report "ok").
+TEST(Pipeline, RestoredDriftLevelIsKnownBeforeTheFirstFrame) {
+  Pipeline a(std::make_unique<FakeCalibrator>(5), options());
+  drive(
+      &a, 20, [](double) { return 15.0; }, [](double) { return 0.0; });
+  PersistedState s = a.persistedState();
+  s.reference_R_VtoC = rotationFromMounting({0, 8, 0});  // the fake estimates pitch 5
+
+  Pipeline b(std::make_unique<FakeCalibrator>(5), options());
+  std::string why;
+  ASSERT_TRUE(b.restore(s, &why)) << why;
+  ASSERT_TRUE(b.drift().driftDeg().has_value());
+  EXPECT_NEAR(*b.drift().driftDeg(), 3.0, 1e-9);
+  EXPECT_EQ(b.extras().drift_level, DriftLevel::kAlarm);
+}
+
 TEST(Pipeline, WithoutVehicleEveryConsecutivePairIsFedWithUnknownSpeed) {
   PipelineOptions o = options();
   o.gating.require_vehicle = false;
