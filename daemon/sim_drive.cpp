@@ -8,13 +8,7 @@
 namespace vcalib {
 
 sim::Scenario scenarioFor(const CameraConfig& c) {
-  sim::Scenario s;
-  if (c.sim_scenario == "side")
-    s = sim::sideCameraScenario(c.width, c.height);
-  else if (c.sim_scenario == "rear")
-    s = sim::rearCameraScenario(c.width, c.height);
-  else
-    s = sim::frontCameraScenario(c.width, c.height);
+  sim::Scenario s = sim::scenarioByName(c.sim_scenario, c.width, c.height);
   s.fps = c.fps;
   s.seed = c.sim_seed;
   // Stretch or shorten the preset's motion profile to the configured duration.

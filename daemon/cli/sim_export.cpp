@@ -29,9 +29,7 @@ struct SimExportOptions {
 };
 
 int runSimExport(const SimExportOptions& o) {
-  sim::Scenario s = o.scenario == "side"   ? sim::sideCameraScenario(o.width, o.height)
-                    : o.scenario == "rear" ? sim::rearCameraScenario(o.width, o.height)
-                                           : sim::frontCameraScenario(o.width, o.height);
+  sim::Scenario s = sim::scenarioByName(o.scenario, o.width, o.height);
   s.seed = o.seed;
   s.fps = o.fps;
   s.motion = {sim::MotionSegment{o.duration_s, o.speed_m_s, o.speed_m_s, 0.0}};

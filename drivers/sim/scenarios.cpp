@@ -97,4 +97,10 @@ Scenario rearCameraScenario(int width, int height) {
   return s;
 }
 
+Scenario scenarioByName(const std::string& name, int width, int height) {
+  if (name == "side") return sideCameraScenario(width, height);
+  if (name == "rear") return rearCameraScenario(width, height);
+  return frontCameraScenario(width, height);
+}
+
 }  // namespace vcalib::sim

@@ -115,5 +115,8 @@ Scenario frontCameraScenario(int width = 640, int height = 480);  ///< pitch 5 d
 Scenario sideCameraScenario(int width = 640, int height = 480);  ///< yaw 90, pitch 30, h 1.0 m
 /// Rear: fx = fy = 0.6 * width, barrel distortion (k1 -0.15, k2 0.03), 10 m/s.
 Scenario rearCameraScenario(int width = 640, int height = 480);  ///< yaw 180, pitch 20, h 1.1 m
+/// The preset named "side" or "rear"; any other name gives the front camera (callers check names:
+/// the configuration's sim:<scenario> and `vcalib sim-export --scenario`).
+Scenario scenarioByName(const std::string& name, int width = 640, int height = 480);
 
 }  // namespace vcalib::sim

@@ -14,15 +14,14 @@
 #include "daemon/replay.h"
 #include "daemon/sim_drive.h"
 #include "estimator/mounting.h"
+#include "replay_result.h"
 #include "test_paths.h"
 
 namespace vcalib {
 namespace {
 
-nlohmann::json readJson(const std::string& path) {
-  std::ifstream in(path);
-  return nlohmann::json::parse(in);
-}
+using test::readJson;
+using test::resultRotation;
 
 int64_t counter(const nlohmann::json& r, const char* reason) {
   const auto& g = r["gate_rejections"];
@@ -220,8 +219,7 @@ output: {lcm_url: "memq://", publish_rate_hz: 4}
   const nlohmann::json r = readJson(o.output);
   EXPECT_EQ(r["frames"].get<int64_t>(), drive.frameCount());
   EXPECT_GT(r["frame_pairs_used"].get<int64_t>(), drive.frameCount() / 2);
-  Eigen::Matrix3d R;
-  for (int i = 0; i < 9; ++i) R(i / 3, i % 3) = r["R_e"][i / 3][i % 3].get<double>();
+  const Eigen::Matrix3d R = resultRotation(r);
   const sim::FrameTruth truth = drive.simulator().truth(drive.frameCount() - 1);
   EXPECT_LT(rotationAngleDeg(R, truth.R_VtoC), 0.3);  // nominal was ~1.9 deg off
   // Height needs speed: it can only come from the oxts vf written above.

@@ -12,6 +12,7 @@
 #include "daemon/config.h"
 #include "daemon/sim_drive.h"
 #include "estimator/mounting.h"
+#include "replay_result.h"
 #include "test_paths.h"
 
 namespace vcalib {
@@ -24,10 +25,8 @@ vehicle: {source: none}
 output: {lcm_url: "memq://", publish_rate_hz: 4}
 )";
 
-nlohmann::json readJson(const std::string& path) {
-  std::ifstream in(path);
-  return nlohmann::json::parse(in);
-}
+using test::readJson;
+using test::resultRotation;
 
 // GIVEN a 4 s simulated drive written to disk as PNG frames and a motion CSV
 // WHEN it is replayed twice
@@ -69,8 +68,7 @@ TEST(Replay, SimDriveOnDiskMatchesTruthAndIsDeterministic) {
   EXPECT_EQ(r["frames"].get<int64_t>(), drive.frameCount());
   EXPECT_GT(r["frame_pairs_used"].get<int64_t>(), drive.frameCount() / 2);
   EXPECT_GT(r["measurements"].get<int64_t>(), 20);
-  Eigen::Matrix3d R;
-  for (int i = 0; i < 9; ++i) R(i / 3, i % 3) = r["R_e"][i / 3][i % 3].get<double>();
+  const Eigen::Matrix3d R = resultRotation(r);
   const sim::FrameTruth truth = drive.simulator().truth(drive.frameCount() - 1);
   EXPECT_LT(rotationAngleDeg(R, truth.R_VtoC), 0.3);  // nominal was ~1.9 deg off
   ASSERT_TRUE(r["height_m"].is_number());

@@ -18,12 +18,6 @@ namespace {
 
 constexpr double kRad2Deg = 180.0 / M_PI;
 
-sim::Scenario scenarioByName(const std::string& name) {
-  if (name == "side") return sim::sideCameraScenario();
-  if (name == "rear") return sim::rearCameraScenario();
-  return sim::frontCameraScenario();
-}
-
 TrackerOptions blockMatching() {
   TrackerOptions o;
   o.method = TrackerOptions::Method::kBlockMatching;
@@ -123,7 +117,7 @@ class BlockMatcherOnSim : public ::testing::TestWithParam<std::string> {};
 // against this truth: the image's texture filtering and the perspective change of a block within
 // one frame; a systematic 1 px matching error or a wrong sub-pixel sign fails these bounds.)
 TEST_P(BlockMatcherOnSim, RoadFlowMatchesTruthWithPrediction) {
-  sim::Scenario sc = scenarioByName(GetParam());
+  sim::Scenario sc = sim::scenarioByName(GetParam());
   sc.walls = false;
   const sim::DriveSimulator s(sc);
   for (int64_t i = 10; i <= 12; ++i) {
@@ -140,7 +134,7 @@ TEST_P(BlockMatcherOnSim, RoadFlowMatchesTruthWithPrediction) {
 // +-2 px at full size; the default +-16 px is for the few corners above the prior horizon) THEN
 // the matches still agree with the truth (same bounds, >= 20 matches).
 TEST_P(BlockMatcherOnSim, RoadFlowMatchesTruthWithoutPrediction) {
-  sim::Scenario sc = scenarioByName(GetParam());
+  sim::Scenario sc = sim::scenarioByName(GetParam());
   sc.walls = false;
   const sim::DriveSimulator s(sc);
   BlockMatchOptions wide;
@@ -154,7 +148,7 @@ TEST_P(BlockMatcherOnSim, RoadFlowMatchesTruthWithoutPrediction) {
 // GIVEN a simulated drive with walls WHEN block-matched tracks feed the 2-point RANSAC THEN t_c
 // is within 0.5 deg of the true motion direction (as the KLT path in pair_stages_test).
 TEST_P(BlockMatcherOnSim, TranslationMatchesTruth) {
-  const sim::Scenario sc = scenarioByName(GetParam());
+  const sim::Scenario sc = sim::scenarioByName(GetParam());
   const sim::DriveSimulator s(sc);
   FeatureTracker tracker(blockMatching());
   for (int64_t i = 5; i <= 6; ++i) {

@@ -16,12 +16,6 @@ namespace {
 
 constexpr double kRad2Deg = 180.0 / M_PI;
 
-sim::Scenario scenarioByName(const std::string& name) {
-  if (name == "side") return sim::sideCameraScenario();
-  if (name == "rear") return sim::rearCameraScenario();
-  return sim::frontCameraScenario();
-}
-
 PairMotion motionOf(const sim::DriveSimulator& s, int64_t a, int64_t b, double scale = 1.01) {
   const sim::FrameTruth ta = s.truth(a), tb = s.truth(b);
   PairMotion m;
@@ -43,7 +37,7 @@ class PairStagesOnSim : public ::testing::TestWithParam<std::string> {};
 // GIVEN a straight simulated drive WHEN corners are tracked and t_c estimated THEN t_c is
 // within 0.5 degrees of the true motion direction.
 TEST_P(PairStagesOnSim, TranslationMatchesTruth) {
-  const sim::Scenario sc = scenarioByName(GetParam());
+  const sim::Scenario sc = sim::scenarioByName(GetParam());
   const sim::DriveSimulator s(sc);
   FeatureTracker tracker(TrackerOptions{});
   Frame prev = s.render(5);
@@ -68,7 +62,7 @@ TEST_P(PairStagesOnSim, TranslationMatchesTruth) {
 // GIVEN the true motion direction and road WHEN the pair is rectified and matched THEN the
 // disparities agree with the truth (median < 0.3 px, 80% within 1 px).
 TEST_P(PairStagesOnSim, DisparitiesMatchTruth) {
-  const sim::Scenario sc = scenarioByName(GetParam());
+  const sim::Scenario sc = sim::scenarioByName(GetParam());
   const sim::DriveSimulator s(sc);
   const sim::FrameTruth t = s.truth(10);
   Rectifier rect(sc.camera, RectifyOptions{});
@@ -97,7 +91,7 @@ TEST_P(PairStagesOnSim, DisparitiesMatchTruth) {
 // GIVEN a prior 2 degrees and 10% off and a 1% odometer error WHEN one pair is measured THEN
 // R_e is within 0.6 degrees and h within 5% of the truth, with inliers and a small residual.
 TEST_P(PairStagesOnSim, OnePairRotationAndHeightMatchTruth) {
-  const sim::Scenario sc = scenarioByName(GetParam());
+  const sim::Scenario sc = sim::scenarioByName(GetParam());
   const sim::DriveSimulator s(sc);
   PairMeasurer pm(sc.camera, MeasurerOptions{});
   const Eigen::Matrix3d prior = offPrior(sc);
