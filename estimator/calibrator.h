@@ -40,9 +40,9 @@ struct CalibratorOptions {
   double height_window_max_frac = 0.3;       ///< largest height window, fraction of nominal
   double invalid_height_hysteresis_frac = 0.05;  ///< height hysteresis of "invalid"
   int recalibration_min_measurements = 30;       ///< accepted measurements to leave "recalibrating"
-  double drift_window_s = 2.0;                   ///< recent measurements compared with the estimate
-  int drift_min_samples = 10;                    ///< fewer recent measurements: no drift decision
-  double drift_height_threshold_frac = 0.05;     ///< height drift threshold, fraction of estimate
+  double drift_window_s = 2.0;  ///< drift window: the measurements of this last time span ...
+  int drift_min_samples = 20;   ///< ... but at least this many (the newest), however old
+  double drift_height_threshold_frac = 0.05;  ///< height drift threshold, fraction of estimate
 
   bool isValid(std::string* why) const;
 };

@@ -136,17 +136,20 @@ const Calibration& CalibratorCore::update(int64_t t_ns, const PairMeasurement& m
   ++calibration_.frame_pairs_fed;
 
   const Eigen::Vector3d psi = rotationCorrection(R_nominal_, m.R_VtoC, nominal_.angles.yaw_deg);
+  Recent recent{t_ns, psi, std::nullopt,
+                rotation_filter_.initialized() ? Eigen::Vector3d(rotation_filter_.estimate()) : psi,
+                height_filter_.initialized() ? std::optional<double>(height_filter_.estimate()(0))
+                                             : std::nullopt};
   std::vector<RobustFilter::Verdict> verdicts;
   rotation_filter_.update(psi, &verdicts);
   if (std::find(verdicts.begin(), verdicts.end(), RobustFilter::Verdict::kRejected) !=
       verdicts.end())
     ++calibration_.rejections["outside_filter_window"];
 
-  std::optional<double> height;
   if (m.height_m) {
     if (std::isfinite(*m.height_m) && *m.height_m > 0.0) {
-      height = *m.height_m;
-      height_filter_.update(Eigen::VectorXd::Constant(1, *height), &verdicts);
+      recent.height_m = *m.height_m;
+      height_filter_.update(Eigen::VectorXd::Constant(1, *m.height_m), &verdicts);
       if (verdicts[0] == RobustFilter::Verdict::kRejected)
         ++calibration_.rejections["height_outside_filter_window"];
     } else {
@@ -154,7 +157,7 @@ const Calibration& CalibratorCore::update(int64_t t_ns, const PairMeasurement& m
     }
   }
   if (phase_ == Phase::kUncalibrated) phase_ = Phase::kCalibrating;
-  addRecent(t_ns, psi, height);
+  addRecent(recent);
   detectDrift(t_ns);
   updatePhase();
   updateInvalid();
@@ -162,16 +165,18 @@ const Calibration& CalibratorCore::update(int64_t t_ns, const PairMeasurement& m
   return calibration_;
 }
 
-void CalibratorCore::addRecent(int64_t t_ns, const Eigen::Vector3d& psi,
-                               std::optional<double> height_m) {
-  if (!recent_.empty() && t_ns < recent_.back().t_ns) {  // clock went back: start over
+void CalibratorCore::addRecent(const Recent& r) {
+  if (!recent_.empty() && r.t_ns < recent_.back().t_ns) {  // clock went back: start over
     recent_.clear();
     drift_since_ns_.reset();
   }
-  recent_.push_back({t_ns, psi, height_m});
+  recent_.push_back(r);
+  // The window spans drift_window_s but holds at least drift_min_samples measurements, so that a
+  // slow computer or heavy gating (a few measurements per second) still gets drift decisions.
   const auto window_ns = static_cast<int64_t>(options_.drift_window_s * 1e9);
-  while (!recent_.empty() &&
-         (recent_.front().t_ns < t_ns - window_ns || recent_.size() > kMaxRecent))
+  const auto min_samples = static_cast<size_t>(options_.drift_min_samples);
+  while (recent_.size() > kMaxRecent ||
+         (recent_.size() > min_samples && recent_.front().t_ns < r.t_ns - window_ns))
     recent_.pop_front();
 }
 
@@ -195,15 +200,13 @@ void CalibratorCore::detectDrift(int64_t t_ns) {
   std::optional<double> recent_height;
   if (static_cast<int>(values.size()) >= options_.drift_min_samples) recent_height = median(values);
 
-  // Compare with the estimate at the start of the disagreement, so that the filter slowly
-  // following the change does not hide it.
+  // Compare with the estimate from before the window (held from the start of the disagreement
+  // on): the median turns only when half the window has seen a step, and by then the filter may
+  // already have followed most of it.
   const Eigen::Vector3d reference_psi =
-      drift_since_ns_ ? drift_reference_psi_ : Eigen::Vector3d(rotation_filter_.estimate());
+      drift_since_ns_ ? drift_reference_psi_ : recent_.front().estimate_psi;
   const std::optional<double> reference_height =
-      drift_since_ns_
-          ? drift_reference_height_m_
-          : (height_filter_.initialized() ? std::optional<double>(height_filter_.estimate()(0))
-                                          : std::nullopt);
+      drift_since_ns_ ? drift_reference_height_m_ : recent_.front().estimate_height_m;
   const bool rotation_drift =
       (recent_psi - reference_psi).norm() > options_.drift_threshold_deg * kDeg;
   const bool height_drift = recent_height && reference_height &&
@@ -215,10 +218,16 @@ void CalibratorCore::detectDrift(int64_t t_ns) {
   }
   if (!drift_since_ns_) {
     drift_since_ns_ = t_ns;
+    drift_since_count_ = 0;
     drift_reference_psi_ = reference_psi;
     drift_reference_height_m_ = reference_height;
   }
-  if (static_cast<double>(t_ns - *drift_since_ns_) < options_.drift_min_duration_s * 1e9) return;
+  // Confirmed when the disagreement has lasted drift_min_duration_s and a whole new window of
+  // measurements (at low rates a few unlucky outliers can turn a small window's median).
+  ++drift_since_count_;
+  if (static_cast<double>(t_ns - *drift_since_ns_) < options_.drift_min_duration_s * 1e9 ||
+      drift_since_count_ < options_.drift_min_samples)
+    return;
 
   // Drift confirmed: re-initialise from the recent measurements (fast re-convergence).
   std::vector<Eigen::VectorXd> psis, heights;
@@ -238,11 +247,15 @@ void CalibratorCore::updatePhase() {
   if (!rotation_filter_.initialized()) return;
   const bool spread_ok = rotation_filter_.spread().maxCoeff() <= options_.max_spread_deg * kDeg;
   const int64_t n = rotation_filter_.accepted();
-  if (phase_ == Phase::kCalibrating && spread_ok && n >= options_.min_measurements)
-    phase_ = Phase::kCalibrated;
-  if (phase_ == Phase::kRecalibrating && spread_ok &&
-      n - accepted_at_reinit_ >= options_.recalibration_min_measurements)
-    phase_ = Phase::kCalibrated;
+  const bool converged =
+      spread_ok && ((phase_ == Phase::kCalibrating && n >= options_.min_measurements) ||
+                    (phase_ == Phase::kRecalibrating &&
+                     n - accepted_at_reinit_ >= options_.recalibration_min_measurements));
+  if (!converged) return;
+  phase_ = Phase::kCalibrated;
+  // The drift window starts afresh: its measurements were compared with a converging estimate,
+  // which is no reference for drift.
+  recent_.clear();
 }
 
 void CalibratorCore::updateInvalid() {

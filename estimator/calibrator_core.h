@@ -36,8 +36,11 @@ Eigen::Matrix3d applyRotationCorrection(const Eigen::Matrix3d& R_nominal_VtoC,
 /// The calibrator without images: PairMeasurement values + timestamps in, Calibration out.
 /// Status: uncalibrated (no measurement yet) -> calibrating (progress) -> calibrated (enough
 /// accepted measurements with a small spread); calibrated -> recalibrating when the median of the
-/// recent measurements disagrees with the estimate by more than the drift threshold for long
-/// enough (the filter is then re-initialised from those recent measurements) -> calibrated again;
+/// recent measurements (the drift window: the last drift_window_s, and at least the last
+/// drift_min_samples measurements) disagrees by more than the drift threshold with the estimate
+/// from before that window (so that the filter following a step cannot hide it), for
+/// drift_min_duration_s and drift_min_samples measurements (the filter is then re-initialised
+/// from the recent measurements) -> calibrated again;
 /// invalid overrides all of them while the estimate is beyond the plausibility limits around the
 /// nominal (left with hysteresis).
 class CalibratorCore {
@@ -62,13 +65,16 @@ class CalibratorCore {
 
  private:
   enum class Phase { kUncalibrated, kCalibrating, kCalibrated, kRecalibrating };
+  /// One accepted measurement of the drift window, with the estimate it was compared against.
   struct Recent {
     int64_t t_ns;
     Eigen::Vector3d psi;
     std::optional<double> height_m;
+    Eigen::Vector3d estimate_psi;             ///< the filter's estimate before this measurement
+    std::optional<double> estimate_height_m;  ///< likewise (none while no height is known)
   };
 
-  void addRecent(int64_t t_ns, const Eigen::Vector3d& psi, std::optional<double> height_m);
+  void addRecent(const Recent& r);
   void detectDrift(int64_t t_ns);
   void updatePhase();
   void updateInvalid();
@@ -83,6 +89,7 @@ class CalibratorCore {
   bool invalid_ = false;
   std::deque<Recent> recent_;
   std::optional<int64_t> drift_since_ns_;
+  int drift_since_count_ = 0;  ///< measurements since the disagreement started
   Eigen::Vector3d drift_reference_psi_ = Eigen::Vector3d::Zero();
   std::optional<double> drift_reference_height_m_;
   int64_t accepted_at_reinit_ = 0;  ///< accepted count right after the drift re-initialisation

@@ -205,6 +205,81 @@ TEST(CalibratorCore, StepChangeTriggersRecalibration) {
   EXPECT_EQ(core.calibration().rejections.at("drift_detected"), 1);
 }
 
+// A measurement stream at a given rate and noise, as the daemon sees it: a simulator drive with
+// clean images gives ~0.05 deg noise and no outliers at up to 30 measurements/s; a slow computer
+// or heavy gating gives 1-3 measurements/s.
+struct RateCase {
+  double rate_hz;
+  double sigma_deg;
+  double outlier_fraction;
+  double drift_window_s = CalibratorOptions{}.drift_window_s;
+};
+class CalibratorDriftRate : public ::testing::TestWithParam<RateCase> {};
+
+// GIVEN a calibrated estimate at any measurement rate from 1 to 30 per second, with clean or noisy
+// measurements, WHEN the mounting steps by 1 deg in pitch THEN the status goes recalibrating (the
+// filter following the step must not hide it) within the drift window plus the confirmation
+// time, and the estimate ends within 0.2 deg of the new truth, calibrated again; without a step
+// there is no drift decision over the same time.
+TEST_P(CalibratorDriftRate, StepIsDetectedAtEveryRate) {
+  const RateCase rc = GetParam();
+  const auto period_ns = static_cast<int64_t>(1e9 / rc.rate_hz);
+  const Mounting nominal = frontNominal();
+  const Eigen::Matrix3d R_before = rotationFromMounting({0.5, 5.5, 0.0});
+  const Eigen::Matrix3d R_after = rotationFromMounting({0.5, 6.5, 0.0});
+  CalibratorOptions o;
+  o.drift_window_s = rc.drift_window_s;
+  MeasurementStream s(17, rc.sigma_deg, rc.outlier_fraction);
+  CalibratorCore core(nominal, o), steady(nominal, o);
+  // The step comes soon after "calibrated" (as in the VM test), while the filter window is still
+  // wide and the filter follows a step fastest.
+  int i = 0;
+  for (; core.calibration().status != CalibrationStatus::kCalibrated && i < 1000; ++i) {
+    core.update(i * period_ns, s.next(R_before, 1.4));
+    steady.update(i * period_ns, s.next(R_before, 1.4));
+  }
+  ASSERT_EQ(core.calibration().status, CalibrationStatus::kCalibrated);
+  for (const int end = i + 80; i < end; ++i) {
+    core.update(i * period_ns, s.next(R_before, 1.4));
+    steady.update(i * period_ns, s.next(R_before, 1.4));
+  }
+  const int calib_n = i, after_n = 400;  // measurements before and after the step
+  std::optional<double> recal_s;
+  for (; i < calib_n + after_n; ++i) {
+    const Calibration& c = core.update(i * period_ns, s.next(R_after, 1.4));
+    steady.update(i * period_ns, s.next(R_before, 1.4));
+    if (!recal_s && c.status == CalibrationStatus::kRecalibrating)
+      recal_s = static_cast<double>(i - calib_n) / rc.rate_hz;
+  }
+  ASSERT_TRUE(recal_s.has_value()) << "pitch ended at " << core.calibration().mount.pitch_deg;
+  // The window is drift_window_s or drift_min_samples measurements, whichever is longer; its
+  // median turns after half of it, then the disagreement must last drift_min_duration_s and
+  // drift_min_samples measurements. Outliers may delay that by a quarter window.
+  const double window_s = std::max(o.drift_window_s, o.drift_min_samples / rc.rate_hz);
+  const double confirm_s = std::max(o.drift_min_duration_s, o.drift_min_samples / rc.rate_hz);
+  EXPECT_LT(*recal_s, 0.75 * window_s + confirm_s + 2.0 / rc.rate_hz);
+  EXPECT_LT(rotationAngleDeg(R_after, core.calibration().R_VtoC), 0.2);
+  EXPECT_EQ(core.calibration().status, CalibrationStatus::kCalibrated);
+  EXPECT_EQ(core.calibration().rejections.at("drift_detected"), 1);
+  EXPECT_EQ(steady.calibration().status, CalibrationStatus::kCalibrated);
+  EXPECT_EQ(steady.calibration().rejections.count("drift_detected"), 0u);
+}
+
+INSTANTIATE_TEST_SUITE_P(Rates, CalibratorDriftRate,
+                         ::testing::Values(RateCase{1, 0.05, 0.0}, RateCase{3, 0.05, 0.0},
+                                           RateCase{10, 0.05, 0.0}, RateCase{20, 0.05, 0.0},
+                                           RateCase{30, 0.05, 0.0}, RateCase{1, 0.3, 0.3},
+                                           RateCase{3, 0.3, 0.3}, RateCase{10, 0.3, 0.3},
+                                           RateCase{30, 0.3, 0.3}, RateCase{20, 0.05, 0.0, 10.0},
+                                           RateCase{20, 0.3, 0.3, 10.0},
+                                           RateCase{30, 0.5, 0.0, 10.0}),
+                         [](const ::testing::TestParamInfo<RateCase>& info) {
+                           return std::to_string(static_cast<int>(info.param.rate_hz)) + "Hz_" +
+                                  (info.param.outlier_fraction > 0 ? "noisy" : "clean") +
+                                  "_window" +
+                                  std::to_string(static_cast<int>(info.param.drift_window_s)) + "s";
+                         });
+
 // GIVEN a calibrated estimate WHEN the mounting drifts slowly (0.2 deg per minute in pitch) THEN
 // the estimate follows with a small lag and no jumps.
 TEST(CalibratorCore, FollowsSlowDrift) {

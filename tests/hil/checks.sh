@@ -99,10 +99,10 @@ vehicle:
 $(grep -v '^#' "$drive/vehicle-mapping.yaml" | sed 's/^/  /')
 gating: {min_speed_m_s: 5.0, max_yaw_rate_deg_s: 1.0, max_accel_m_s2: 1.0, max_vehicle_gap_ms: 500}
 drift: {warning_deg: 0.4, alarm_deg: 0.7, hysteresis_deg: 0.1}
-# Under TCG vcalibd makes ~2-3 measurements/s: the default 2 s drift window (10 samples needed)
-# would never decide, so it spans 10 s here. Heights are not meaningful in the VM (vivid's frame
-# timing under TCG does not match the CAN log's real time), so only a large height change counts.
-estimator: {drift_window_s: 10, drift_height_threshold_frac: 0.5}
+# Heights are not meaningful in the VM (vivid's frame timing under TCG does not match the CAN
+# log's real time), so only a large height change counts as drift. The drift window is the
+# default, which decides at any measurement rate (2-25 measurements/s here, with the host's load).
+estimator: {drift_height_threshold_frac: 0.5}
 output: {lcm_url: "$url", publish_rate_hz: 4}
 state: {directory: $state_dir, save_interval_s: 5}
 gpio:
