@@ -25,6 +25,10 @@ vcalib_test(devices vcalib_devices)
 vcalib_test(recorded vcalib_recorded vcalib_sim)
 vcalib_test(daemon vcalib_daemon)
 
+# The VM test's frame player (tests/hil/run.sh copies it into the guest with vcalibd).
+add_executable(vcalib-hil-play-frames ${CMAKE_CURRENT_SOURCE_DIR}/hil/play_frames.cpp)
+set_target_properties(vcalib-hil-play-frames PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
 if(VCALIB_FUZZ)
   add_subdirectory(fuzz)
 endif()

@@ -45,6 +45,7 @@ tl_settled() {
 }
 count_settled() { tl_settled "$1" | grep -c -E "$2"; }
 truth_of() { sed -n '2p' "$1/truth.csv" | cut -d, -f2-4 | tr , ' '; }  # yaw pitch roll of a drive
+truth_height() { sed -n '2p' "$1/truth.csv" | cut -d, -f5; }
 rot_err_deg() {  # rot_err_deg yaw pitch roll yaw0 pitch0 roll0
   py '
 import math,sys
@@ -70,9 +71,9 @@ configure_video() {
   v4l2-ctl -d "$cap" -c loop_video=1,osd_text_mode=2 || return 1
   echo "capture: $(v4l2-ctl -d "$cap" --get-parm | grep -i 'frames per second')"
 }
-play() {  # play DRIVE_DIR: (re)starts the output stream
+play() {  # play DRIVE_DIR: (re)starts the output stream, in real time (tests/hil/play_frames.cpp)
   [ -n "${video_pid:-}" ] && { kill "$video_pid" 2>/dev/null; wait "$video_pid" 2>/dev/null; }
-  v4l2-ctl -d "$out" --stream-out-mmap --stream-loop --stream-from="$1/frames.raw" > "$work/video-out.log" 2>&1 &
+  "$bin/vcalib-hil-play-frames" "$out" "$1/frames.raw" 30 >> "$work/video-out.log" 2>&1 &
   video_pid=$!
 }
 # Looping the constant-speed CAN log keeps vehicle data fresh and consistent.
@@ -99,9 +100,9 @@ vehicle:
 $(grep -v '^#' "$drive/vehicle-mapping.yaml" | sed 's/^/  /')
 gating: {min_speed_m_s: 5.0, max_yaw_rate_deg_s: 1.0, max_accel_m_s2: 1.0, max_vehicle_gap_ms: 500}
 drift: {warning_deg: 0.4, alarm_deg: 0.7, hysteresis_deg: 0.1}
-# Heights are not meaningful in the VM (vivid's frame timing under TCG does not match the CAN
-# log's real time), so only a large height change counts as drift. The drift window is the
-# default, which decides at any measurement rate (2-25 measurements/s here, with the host's load).
+# Heights in the VM come within ~5% of the truth, and move by a few % with vivid's pace, so only
+# a large height change counts as drift here: the drift check is about the rotation step. The
+# drift window is the default, which decides at any measurement rate (2-25/s here, with the load).
 estimator: {drift_height_threshold_frac: 0.5}
 output: {lcm_url: "$url", publish_rate_hz: 4}
 state: {directory: $state_dir, save_interval_s: 5}
@@ -145,8 +146,8 @@ PY
   echo "                               $(tl_first S "$t0")"
 }
 
-# 2. "calibrated" within 0.2 deg of the truth; the GPIO "calibrated" line high while calibrated
-#    (and low before).
+# 2. "calibrated" within 0.2 deg and 10% of the truth; the GPIO "calibrated" line high while
+#    calibrated (and low before).
 check_calibrated() {
   wait_for 360 tl_has E 0 ' status=calibrated ' || { echo "not calibrated in time: $(tl_last E 0)"; return 1; }
   local e1; e1=$(tl_first E 0 ' status=calibrated '); echo "first calibrated message: $e1"
@@ -157,6 +158,10 @@ check_calibrated() {
   echo "GPIO calibrated line: high in $high settled calibrated messages; before: low in $low_ok, high in $low_bad"
   local err; err=$(rot_err_deg "$(fld "$e1" yaw)" "$(fld "$e1" pitch)" "$(fld "$e1" roll)" $(truth_of "$drive"))
   echo "rotation error vs truth ($(truth_of "$drive")): $err deg"
+  # The frames follow the wall clock like the CAN log (play_frames.cpp), so the height holds too.
+  local h h0; h=$(fld "$e1" height); h0=$(truth_height "$drive")
+  echo "height: $h m, truth $h0 m"
+  [ "$h" != - ] && le "$(py "import sys; print(abs(float(sys.argv[1]) / float(sys.argv[2]) - 1))" "$h" "$h0")" 0.1 &&
   le "$err" 0.2 && [ "$high" -gt 0 ] && [ "$low_ok" -gt 0 ] && [ "$low_bad" -eq 0 ]
 }
 

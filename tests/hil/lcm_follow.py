@@ -3,7 +3,7 @@
 # timeline the checks read with grep/awk.
 # Usage: lcm_follow.py LCM_LOG TYPES_DIR TIMELINE [GPIO_VALUE_DIR]
 # Timeline lines (t_us: lcm-logger's receive time, microseconds of the wall clock):
-#   E t_us=.. status=.. yaw=.. pitch=.. roll=.. pairs=.. meas=.. frames=.. drift_deg=.. drift=..
+#   E t_us=.. status=.. yaw=.. pitch=.. roll=.. height=..|- pairs=.. meas=.. frames=.. drift_deg=.. drift=..
 #   S t_us=.. camera_state=.. vehicle_state=.. cpu=.. frames=.. can_frames=.. qdrop=..
 #   G t_us=.. gpio_cal=.. gpio_alarm=..   (the simulator's line values, sampled every 0.2 s; t_us
 #                                          is the sampling time, on the same clock)
@@ -59,10 +59,11 @@ while True:
             if channel.startswith("VCALIB_EXTRINSICS_"):
                 m = extrinsics_t.decode(data)
                 out.write(
-                    "E t_us=%d status=%s yaw=%.4f pitch=%.4f roll=%.4f pairs=%d meas=%d frames=%d "
-                    "drift_deg=%.3f drift=%s\n"
+                    "E t_us=%d status=%s yaw=%.4f pitch=%.4f roll=%.4f height=%s pairs=%d meas=%d "
+                    "frames=%d drift_deg=%.3f drift=%s\n"
                     % (t_us, STATUS.get(m.status, "bad%d" % m.status), m.yaw_deg, m.pitch_deg,
-                       m.roll_deg, m.frame_pairs_used, m.measurements, m.frames, m.drift_deg,
+                       m.roll_deg, "%.4f" % m.height_m if m.height_valid else "-",
+                       m.frame_pairs_used, m.measurements, m.frames, m.drift_deg,
                        DRIFT.get(m.drift_level, "bad%d" % m.drift_level)))
             elif channel.startswith("VCALIB_STATUS_"):
                 m = status_t.decode(data)
