@@ -8,5 +8,6 @@ foreach(_b ${_benches})
   if(_name MATCHES "^viz_")  # benchmarks of daemon/ code (the --viz drawings, the monitor view)
     target_link_libraries(${_name} PRIVATE vcalib_daemon)
   endif()
+  target_include_directories(${_name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)  # shared test fixtures
   set_target_properties(${_name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
 endforeach()

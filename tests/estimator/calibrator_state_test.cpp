@@ -1,9 +1,9 @@
 // Tests of the calibrator state machine (CalibratorCore) on synthetic measurement streams.
 #include "estimator/calibrator_core.h"
+#include "estimator/measurement_stream.h"
 #include "estimator/opencv_baseline.h"
 
 #include <cmath>
-#include <random>
 
 #include <gtest/gtest.h>
 
@@ -19,34 +19,6 @@ Mounting frontNominal() {
   m.height_m = 1.4;
   return m;
 }
-
-// Synthetic per-pair measurements: truth with Gaussian angle noise, plus gross outliers.
-class MeasurementStream {
- public:
-  MeasurementStream(uint64_t seed, double sigma_deg, double outlier_fraction)
-      : rng_(seed), noise_(0.0, sigma_deg * kDeg), outlier_(outlier_fraction), wild_(-6, 6) {}
-
-  PairMeasurement next(const Eigen::Matrix3d& R_true, double height_true_m) {
-    PairMeasurement m;
-    m.ok = true;
-    Eigen::Vector3d e;
-    if (outlier_(rng_)) {
-      e = Eigen::Vector3d(wild_(rng_), wild_(rng_), wild_(rng_)) * kDeg;
-    } else {
-      e = Eigen::Vector3d(noise_(rng_), noise_(rng_), noise_(rng_));
-    }
-    m.R_VtoC = R_true * Eigen::AngleAxisd(e.norm(), e.normalized()).toRotationMatrix();
-    m.height_m = height_true_m * (1.0 + 0.5 * noise_(rng_));
-    m.t_c = -m.R_VtoC.col(0);
-    return m;
-  }
-
- private:
-  std::mt19937_64 rng_;
-  std::normal_distribution<double> noise_;
-  std::bernoulli_distribution outlier_;
-  std::uniform_real_distribution<double> wild_;
-};
 
 TEST(CalibratorOptions, DefaultsAreValidAndBadValuesAreNamed) {
   std::string why;
