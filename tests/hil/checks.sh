@@ -177,6 +177,7 @@ check_drift_alarm() {
   wait_for 360 eval 'tl_has E $t0 " status=recalibrating " && [ "$(count_settled $t0 "^[a-z]+ alarm [01] 1$")" -gt 0 ]'
   local r a; r=$(tl_first E "$t0" ' status=recalibrating '); a=$(tl_first E "$t0" ' drift=alarm$')
   echo "first recalibrating: ${r:-none}"
+  [ -n "$r" ] && echo "recalibrating $(( ($(fld "$r" t_us) - t0) / 1000 )) ms after the step (as received by lcm-logger)"
   echo "first drift alarm:   ${a:-none}"
   echo "drift alarm line high in $(count_settled "$t0" "^[a-z]+ alarm [01] 1$") settled alarm messages, low in $(count_settled "$t0" "^[a-z]+ alarm [01] 0$")"
   [ -n "$r" ] && [ "$(count_settled "$t0" "^[a-z]+ alarm [01] 1$")" -gt 0 ] && [ "$(count_settled "$t0" "^[a-z]+ alarm [01] 0$")" -eq 0 ] || return 1
