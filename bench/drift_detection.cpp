@@ -88,10 +88,13 @@ int main(int argc, char** argv) {
         false_decisions += r.count("drift_detected") ? static_cast<int>(r.at("drift_detected")) : 0;
         steady_hours += i / rate_hz / 3600.0;
       }
-      std::printf("| %.0f | %s | %zu/%d | %.1f / %.1f / %.1f | %.2f |\n", rate_hz, noise.name,
-                  latency_s.size(), seeds, percentile(latency_s, 0.5), percentile(latency_s, 0.9),
-                  latency_s.empty() ? 0.0 : *std::max_element(latency_s.begin(), latency_s.end()),
-                  false_decisions / steady_hours);
+      char latency[64] = "-";  // no detection: no latency
+      if (!latency_s.empty())
+        std::snprintf(latency, sizeof latency, "%.1f / %.1f / %.1f", percentile(latency_s, 0.5),
+                      percentile(latency_s, 0.9),
+                      *std::max_element(latency_s.begin(), latency_s.end()));
+      std::printf("| %.0f | %s | %zu/%d | %s | %.2f |\n", rate_hz, noise.name, latency_s.size(),
+                  seeds, latency, false_decisions / steady_hours);
     }
   }
   return 0;

@@ -610,6 +610,13 @@ int Daemon::run() {
                     quantile(latency_newest_ms_, 0.95), static_cast<long long>(queue_.dropped()),
                     static_cast<double>(monotonicNs() - stop_ns) * 1e-6);
   if (options_.print_progress) printFinal();
+  if (options_.exit_at_once) {
+    // Under a slow or loaded CPU the teardown (tens of MB freed piecewise, each unmap a TLB
+    // shootdown across the cores) took 0.4-1.1 s of a 0.6-1.5 s exit in the VM test, against a
+    // one-second stop budget; nothing in it has an effect outside the process.
+    std::fflush(nullptr);
+    std::_Exit(exit_code);
+  }
   return exit_code;
 }
 

@@ -16,11 +16,17 @@ struct RuntimeOptions {
   /// process exits at once (std::_Exit), so that a slow estimator step cannot delay the exit
   /// beyond one second.
   int stop_wait_ms = 300;
+  /// After the final save and publish (GPIO lines and LCM closed, output flushed), end the
+  /// process with std::_Exit instead of returning: the kernel closes the camera and CAN
+  /// descriptors, and the destructors' piecewise freeing is skipped. vcalibd sets it (see
+  /// runtime.cpp); in-process callers (tests) keep the return.
+  bool exit_at_once = false;
 };
 
 /// Runs vcalibd until SIGTERM/SIGINT (or the end of a simulated drive). Returns the process exit
 /// code: 0, 78 (configuration), 69 (LCM/GPIO unavailable), 74 (camera I/O). A stop that cannot
-/// wait for the frame in progress (see stop_wait_ms) ends the process instead of returning.
+/// wait for the frame in progress (see stop_wait_ms), or exit_at_once, ends the process instead
+/// of returning.
 int runDaemon(const DaemonConfig& config, const RuntimeOptions& options);
 
 }  // namespace vcalib

@@ -34,5 +34,6 @@ int main(int argc, char** argv) {
     std::printf("%s: ok\n", config_path.c_str());
     return 0;
   }
+  options.exit_at_once = true;  // everything is saved and closed when run() ends
   return vcalib::runDaemon(config, options);
 }

@@ -107,7 +107,9 @@ pid_t startDaemon(const std::string& config_path, const std::string& notify_sock
     std::fprintf(stderr, "child: %s\n", why.c_str());
     _exit(100);
   }
-  _exit(runDaemon(config, RuntimeOptions{}));
+  RuntimeOptions options;
+  options.exit_at_once = true;  // as vcalibd runs it: the LCM log and state must be complete
+  _exit(runDaemon(config, options));
 }
 
 // Waits for the child to exit, reading its notifications meanwhile; its exit code, or -1 on
