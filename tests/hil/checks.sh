@@ -236,13 +236,14 @@ check_sigterm_restore() {
   grep -E 'processing still busy|stopped in' "$work/vcalibd.log" | tail -n 1 | sed 's/^/vcalibd: /' 
   local f="$state_dir/hil.state.json" m
   m=$(stat -c '%.6Y' "$f" 2>/dev/null | tr -d .); echo "state file $f written $(( (${m:-0} - t0) / 1000 )) ms after the signal"
-  [ "$rc" -eq 0 ] && [ "$ms" -le 1000 ] && [ -n "$m" ] && [ "$m" -ge "$t0" ] || return 1
+  local exit_ok=0  # the restart below runs either way, so that the next check has a daemon
+  [ "$rc" -eq 0 ] && [ "$ms" -le 1000 ] && [ -n "$m" ] && [ "$m" -ge "$t0" ] || exit_ok=1
   local t2; t2=$(now_us)
   start_daemon
   wait_for 60 tl_has E "$t2" || { echo "no message after the restart"; tail -5 "$work/vcalibd.log"; return 1; }
   local e; e=$(tl_first E "$t2"); echo "restarted, first message after $(( ($(fld "$e" t_us) - t2) / 1000 )) ms: $e"
   echo "rotation change across the restart: $(rot_err_deg "$(fld "$e" yaw)" "$(fld "$e" pitch)" "$(fld "$e" roll)" "$(fld "$last" yaw)" "$(fld "$last" pitch)" "$(fld "$last" roll)") deg"
-  [ "$(fld "$e" status)" = calibrated ]
+  [ "$(fld "$e" status)" = calibrated ] && [ "$exit_ok" -eq 0 ]
 }
 
 # 6. A CAN flood of an unrelated id at full rate: frames still processed, CPU bounded.

@@ -32,7 +32,7 @@ cp "$here/init.sh" "$work/initramfs/init" && chmod +x "$work/initramfs/init"
 [ -x "$build/bin/vcalibd" ] && [ -x "$build/bin/vcalib" ] && [ -x "$build/bin/vcalib-hil-play-frames" ] || {
   echo "hil: FAIL: $build/bin/vcalibd, vcalib or vcalib-hil-play-frames is missing (build them first)"; exit 1; }
 mkdir -p "$work/bin" && cp "$build/bin/vcalibd" "$build/bin/vcalib-hil-play-frames" "$work/bin/" ||
-  { echo "hil: FAIL: cannot copy vcalibd"; exit 1; }
+  { echo "hil: FAIL: cannot copy vcalibd and the frame player into $work/bin"; exit 1; }
 cp "$here/guest.sh" "$here/lcm_follow.py" "$work/" && cp "${VCALIB_HIL_CHECKS_FILE:-$here/checks.sh}" "$work/checks.sh"
 # The LCM types as Python, for decoding lcm-logger's log in the guest.
 lcm-gen -p --ppath "$work/lcmpy" "$top"/lcmtypes/*.lcm > /dev/null || { echo "hil: FAIL: lcm-gen -p failed"; exit 1; }
