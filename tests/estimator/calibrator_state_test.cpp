@@ -246,10 +246,11 @@ INSTANTIATE_TEST_SUITE_P(Rates, CalibratorDriftRate,
                                            RateCase{20, 0.3, 0.3, 10.0},
                                            RateCase{30, 0.5, 0.0, 10.0}),
                          [](const ::testing::TestParamInfo<RateCase>& info) {
-                           return std::to_string(static_cast<int>(info.param.rate_hz)) + "Hz_" +
-                                  (info.param.outlier_fraction > 0 ? "noisy" : "clean") +
-                                  "_window" +
-                                  std::to_string(static_cast<int>(info.param.drift_window_s)) + "s";
+                           const RateCase& c = info.param;  // e.g. 20Hz_sigma30_outliers30_window2s
+                           auto i = [](double v) { return std::to_string(std::lround(v)); };
+                           return i(c.rate_hz) + "Hz_sigma" + i(100 * c.sigma_deg) + "_outliers" +
+                                  i(100 * c.outlier_fraction) + "_window" + i(c.drift_window_s) +
+                                  "s";
                          });
 
 // GIVEN a calibrated estimate WHEN the mounting drifts slowly (0.2 deg per minute in pitch) THEN
