@@ -222,7 +222,7 @@ void CalibratorCore::detectDrift(int64_t t_ns) {
     drift_reference_psi_ = reference_psi;
     drift_reference_height_m_ = reference_height;
   }
-  // Confirmed when the disagreement has lasted drift_min_duration_s and a whole new window of
+  // Confirmed when the disagreement has lasted drift_min_duration_s and drift_min_samples
   // measurements (at low rates a few unlucky outliers can turn a small window's median).
   ++drift_since_count_;
   if (static_cast<double>(t_ns - *drift_since_ns_) < options_.drift_min_duration_s * 1e9 ||
