@@ -21,7 +21,9 @@ if(VCALIB_WERROR)
   add_compile_options(-Werror)
 endif()
 if(VCALIB_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  # -O1 (after the build type's flags, so it wins over Debug's -O0): what ASan recommends, and the
+  # sanitized test suite runs ~3x faster than at -O0 while still catching what it catches.
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all -O1)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
