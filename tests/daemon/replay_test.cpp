@@ -41,7 +41,7 @@ TEST(Replay, SimDriveOnDiskMatchesTruthAndIsDeterministic) {
   SimDrive drive(config.camera);
   std::filesystem::create_directories(dir + "/frames");
   for (int64_t i = 0; i < drive.frameCount(); ++i) {
-    char name[32];
+    char name[40];  // "/frames/" + up to 20 digits of an int64 + ".png" + NUL
     std::snprintf(name, sizeof name, "/frames/%06lld.png", static_cast<long long>(i));
     ASSERT_TRUE(cv::imwrite(dir + name, drive.render(i).gray));
   }
