@@ -8,7 +8,7 @@ if [ "$(id -u)" -ne 0 ]; then
 fi
 
 BUILD_PKGS=(
-  build-essential cmake ninja-build pkg-config git
+  build-essential cmake ninja-build pkg-config git ccache
   libopencv-dev libeigen3-dev
   liblcm-dev liblcm-bin libglib2.0-dev
   libgpiod-dev gpiod

@@ -21,7 +21,8 @@ else
   done
 fi
 
-CC=clang CXX=clang++ cmake -S . -B "$build" -G Ninja -DVCALIB_FUZZ=ON -DVCALIB_BUILD_TESTS=ON \
+. scripts/compiler-cache.sh
+CC=clang CXX=clang++ cmake -S . -B "$build" -G Ninja -DVCALIB_FUZZ=ON -DVCALIB_BUILD_TESTS=ON "${cache_args[@]}" \
   -DVCALIB_BUILD_BENCHMARKS=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_C_FLAGS="$san" -DCMAKE_CXX_FLAGS="$san" >/dev/null
 cmake --build "$build" -j"${VCALIB_FUZZ_JOBS:-2}" --target "${targets[@]/#/fuzz_}"
