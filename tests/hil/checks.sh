@@ -26,7 +26,8 @@ fld() { sed -n "s/.* $2=\([^ ]*\).*/\1/p" <<<"$1"; }
 # tl_settled SINCE_US: "STATUS DRIFT GPIO_CAL GPIO_ALARM" for each GPIO sample taken at or after
 # SINCE_US while the daemon's published state (status, drift level) was settled: no change within
 # 0.3 s of the sample either way, and a message within the last second (the daemon sets both lines
-# at every publish, and publishes at once on every change).
+# at every publish, and publishes at once on every change). Messages reach the timeline late, so
+# a sample counts only once a message received 0.3 s after it is in (lcm-logger logs in order).
 tl_settled() {
   awk '{print substr($2,6), $0}' "$tl" | sort -s -n -k1,1 | awk -v s="$1" -v m=300000 '
     function v(l, k,  i, n, a) { n = split(l, a, " "); for (i = 3; i <= n; i++) if (index(a[i], k "=") == 1) return substr(a[i], length(k) + 2); return "" }
@@ -38,7 +39,8 @@ tl_settled() {
       }
       for (i = 1; i <= NR; i++) if (kind[i] == "G") {
         T = t[i]; while (j < nc && ct[j + 1] <= T) j++; while (q < ne && et[q + 1] <= T) q++
-        if (j == 0 || q == 0 || T < s || T - ct[j] < m || (j < nc && ct[j + 1] - T < m) || T - et[q] > 1000000) continue
+        if (j == 0 || q == 0 || T < s || T - ct[j] < m || (j < nc && ct[j + 1] - T < m) || T - et[q] > 1000000 ||
+            et[ne] - T < m) continue
         print ck[j], v(line[i], "gpio_cal"), v(line[i], "gpio_alarm")
       }
     }'
