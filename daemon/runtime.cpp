@@ -590,6 +590,11 @@ int Daemon::run() {
   if (gpio_calibrated_) gpio_calibrated_->close();
   if (gpio_alarm_) gpio_alarm_->close();
   lcm_->close();
+  // The camera last (the capture thread has ended): its stream-off can take a driver a while,
+  // and the state is on disk and published by now.
+  const int64_t close_ns = monotonicNs();
+  if (camera_source_) camera_source_->close();
+  const double camera_close_ms = static_cast<double>(monotonicNs() - close_ns) * 1e-6;
   rusage ru{};
   getrusage(RUSAGE_SELF, &ru);
   auto quantile = [](std::vector<double> v, double q) {
@@ -603,12 +608,12 @@ int Daemon::run() {
                     "run: %.1f s wall, CPU %.1f s (%.0f%% of one core; simulator rendering %.1f s "
                     "of it), peak RSS %ld MiB, frame timestamp -> LCM publish latency: every fed "
                     "frame median %.0f p95 %.0f ms (%zu), newest per publish median %.0f p95 "
-                    "%.0f ms, queue drops %lld; stopped in %.0f ms",
+                    "%.0f ms, queue drops %lld; stopped in %.0f ms (camera close %.0f ms)",
                     wall_s, cpu_s, 100.0 * cpu_s / std::max(wall_s, 1e-9), render_cpu_s_.load(),
                     ru.ru_maxrss / 1024, quantile(latency_ms_, 0.5), quantile(latency_ms_, 0.95),
                     latency_ms_.size(), quantile(latency_newest_ms_, 0.5),
                     quantile(latency_newest_ms_, 0.95), static_cast<long long>(queue_.dropped()),
-                    static_cast<double>(monotonicNs() - stop_ns) * 1e-6);
+                    static_cast<double>(monotonicNs() - stop_ns) * 1e-6, camera_close_ms);
   if (options_.print_progress) printFinal();
   if (options_.exit_at_once) {
     // Under a slow or loaded CPU the teardown (tens of MB freed piecewise, each unmap a TLB
