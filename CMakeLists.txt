@@ -28,6 +28,9 @@ if(VCALIB_SANITIZE)
 endif()
 
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio calib3d features2d video)
+# Each library links the OpenCV modules it uses: imgcodecs and videoio bring ~220 more shared
+# libraries (GDAL, FFmpeg, GStreamer), which only the file readers and writers need, not vcalibd.
+set(VCALIB_OPENCV_COMPUTE opencv_core opencv_imgproc opencv_calib3d opencv_features2d opencv_video)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
@@ -36,6 +39,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(LCM REQUIRED IMPORTED_TARGET lcm)
 pkg_check_modules(GPIOD REQUIRED IMPORTED_TARGET libgpiod)
 pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
+pkg_check_modules(TURBOJPEG REQUIRED IMPORTED_TARGET libturbojpeg)
 find_program(LCM_GEN lcm-gen REQUIRED)
 find_package(Threads REQUIRED)
 

@@ -11,7 +11,7 @@ BUILD_PKGS=(
   build-essential cmake ninja-build pkg-config git ccache
   libopencv-dev libeigen3-dev
   liblcm-dev liblcm-bin libglib2.0-dev
-  libgpiod-dev gpiod
+  libgpiod-dev gpiod libturbojpeg0-dev
   libsystemd-dev systemd
   libyaml-cpp-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev

@@ -21,9 +21,17 @@ vcalib_test(estimator vcalib_estimator)       # exact math, no images
 vcalib_test(estimator_sim vcalib_estimator vcalib_sim)  # image-based, on simulator drives
 vcalib_test(sim vcalib_sim)
 vcalib_test(can vcalib_can vcalib_sim)
-vcalib_test(devices vcalib_devices)
+vcalib_test(devices vcalib_devices opencv_imgcodecs)  # imencode makes test JPEGs
 vcalib_test(recorded vcalib_recorded vcalib_sim)
 vcalib_test(daemon vcalib_daemon)
+
+# vcalibd loads only the shared libraries its own code needs (daemon/CMakeLists.txt): no image-file
+# or video codecs, which would add ~220 libraries and ~45 MB to every camera's process.
+add_test(NAME daemon.VcalibdLoadsNoFileCodecLibraries
+         COMMAND sh -c "ldd \"$1\" | tee /dev/stderr | awk 'END {print NR \" shared libraries\"}'; \
+                        ! ldd \"$1\" | grep -E 'opencv_(imgcodecs|videoio)|gdal|avcodec|gstreamer'"
+                 sh $<TARGET_FILE:vcalibd>)
+set_tests_properties(daemon.VcalibdLoadsNoFileCodecLibraries PROPERTIES LABELS daemon)
 
 # The VM test's frame player (tests/hil/run.sh copies it into the guest with vcalibd).
 add_executable(vcalib-hil-play-frames ${CMAKE_CURRENT_SOURCE_DIR}/hil/play_frames.cpp)

@@ -3,10 +3,12 @@
 
 #include <linux/videodev2.h>
 
+#include <turbojpeg.h>
+
 #include <cctype>
+#include <cstring>
 
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 
 namespace vcalib {
 
@@ -21,6 +23,51 @@ constexpr FormatName kFormats[] = {{PixelFormat::kGrey, "GREY", V4L2_PIX_FMT_GRE
                                    {PixelFormat::kUyvy, "UYVY", V4L2_PIX_FMT_UYVY},
                                    {PixelFormat::kNv12, "NV12", V4L2_PIX_FMT_NV12},
                                    {PixelFormat::kMjpeg, "MJPG", V4L2_PIX_FMT_MJPEG}};
+
+// MJPEG through libjpeg-turbo's TurboJPEG API: the luma plane only (no chroma upsampling or colour
+// conversion), and without the ~140 shared libraries OpenCV's imgcodecs loads (GDAL among them).
+class JpegDecoder {
+ public:
+  JpegDecoder() : handle_(tjInitDecompress()) {}
+  ~JpegDecoder() {
+    if (handle_) tjDestroy(handle_);
+  }
+  JpegDecoder(const JpegDecoder&) = delete;
+  JpegDecoder& operator=(const JpegDecoder&) = delete;
+
+  ConvertResult decode(const uint8_t* data, size_t bytes, const ImageLayout& l, cv::Mat* gray,
+                       std::string* why) {
+    auto fail = [&](const std::string& msg, ConvertResult r = ConvertResult::kCorrupt) {
+      *gray = cv::Mat();
+      if (why) *why = msg;
+      return r;
+    };
+    if (!handle_)
+      return fail("MJPEG decoder could not be created: " + std::string(tjGetErrorStr()));
+    const auto size = static_cast<unsigned long>(bytes);
+    int w = 0, h = 0, subsamp = 0, colorspace = 0;
+    if (tjDecompressHeader3(handle_, data, size, &w, &h, &subsamp, &colorspace) != 0)
+      return fail("MJPEG header not decodable (" + std::to_string(bytes) +
+                  " bytes): " + tjGetErrorStr2(handle_));
+    if (w != l.width || h != l.height)
+      return fail("MJPEG frame is " + std::to_string(w) + "x" + std::to_string(h) +
+                      ", negotiated " + std::to_string(l.width) + "x" + std::to_string(l.height),
+                  ConvertResult::kFormatMismatch);
+    gray->create(h, w, CV_8UC1);
+    if (tjDecompress2(handle_, data, size, gray->data, w, static_cast<int>(gray->step[0]), h,
+                      TJPF_GRAY, TJFLAG_LIMITSCANS) != 0) {
+      const char* msg = tjGetErrorStr2(handle_);
+      // Warnings such as extraneous bytes before a marker leave the picture whole (some cameras
+      // produce them on every frame); a truncated frame's missing rows would be made-up grey.
+      if (tjGetErrorCode(handle_) != TJERR_WARNING || std::strstr(msg, "Premature end"))
+        return fail("MJPEG decode failed (" + std::to_string(bytes) + " bytes): " + msg);
+    }
+    return ConvertResult::kOk;
+  }
+
+ private:
+  tjhandle handle_;
+};
 
 bool equalsIgnoreCase(std::string_view a, std::string_view b) {
   if (a.size() != b.size()) return false;
@@ -105,23 +152,8 @@ ConvertResult convertToGray(PixelFormat format, const uint8_t* data, size_t byte
   };
   if (format == PixelFormat::kMjpeg) {
     if (bytes_used == 0) return fail("empty MJPEG buffer", ConvertResult::kCorrupt);
-    try {
-      const cv::Mat encoded(1, static_cast<int>(bytes_used), CV_8UC1, const_cast<uint8_t*>(data));
-      *gray = cv::imdecode(encoded, cv::IMREAD_GRAYSCALE);
-    } catch (const cv::Exception& e) {
-      *gray = cv::Mat();
-      return fail(std::string("MJPEG decode failed: ") + e.what(), ConvertResult::kCorrupt);
-    }
-    if (gray->empty())
-      return fail("MJPEG decode failed (" + std::to_string(bytes_used) + " bytes)",
-                  ConvertResult::kCorrupt);
-    if (gray->cols != l.width || gray->rows != l.height) {
-      const std::string got = std::to_string(gray->cols) + "x" + std::to_string(gray->rows);
-      *gray = cv::Mat();
-      return fail("MJPEG frame is " + got + ", negotiated " + std::to_string(l.width) + "x" +
-                  std::to_string(l.height));
-    }
-    return ConvertResult::kOk;
+    thread_local JpegDecoder decoder;  // one per capture thread, reused for every frame
+    return decoder.decode(data, bytes_used, l, gray, why);
   }
   if (l.width <= 0 || l.height <= 0 || l.bytes_per_line < packedBytesPerLine(format, l.width))
     return fail("bad layout " + std::to_string(l.width) + "x" + std::to_string(l.height) +

@@ -131,6 +131,51 @@ TEST(PixelFormat, MjpegDecodesToGreyAndRejectsGarbageAndOtherSizes) {
   EXPECT_TRUE(out.empty());
 }
 
+// What USB cameras send: colour JPEG with 4:2:0 chroma. The grey result is its luma, which for a
+// grey picture encoded as colour is the picture itself (within JPEG's loss).
+TEST(PixelFormat, MjpegColourFrameDecodesToItsLuma) {
+  const int w = 64, h = 48;
+  const cv::Mat g = pattern(w, h);
+  cv::Mat bgr;
+  cv::merge(std::vector<cv::Mat>{g, g, g}, bgr);
+  std::vector<uint8_t> jpeg;
+  ASSERT_TRUE(cv::imencode(".jpg", bgr, jpeg, {cv::IMWRITE_JPEG_QUALITY, 98}));  // libjpeg: 4:2:0
+  cv::Mat out;
+  std::string why;
+  ASSERT_EQ(convertToGray(PixelFormat::kMjpeg, jpeg.data(), jpeg.size(), {w, h, 0}, &out, &why),
+            ConvertResult::kOk)
+      << why;
+  cv::Mat diff;
+  cv::absdiff(out, g, diff);
+  EXPECT_LT(cv::mean(diff)[0], 3.0);
+}
+
+// A frame cut short (a USB transfer lost its tail) is corrupt, not a picture with a grey bottom;
+// bytes after the picture's data (some cameras pad every frame) leave it whole.
+TEST(PixelFormat, MjpegTruncatedFrameIsCorruptTrailingBytesAreNot) {
+  const int w = 64, h = 48;
+  const cv::Mat g = pattern(w, h);
+  std::vector<uint8_t> jpeg;
+  ASSERT_TRUE(cv::imencode(".jpg", g, jpeg, {cv::IMWRITE_JPEG_QUALITY, 98}));
+  cv::Mat out;
+  std::string why;
+  const std::vector<uint8_t> half(jpeg.begin(), jpeg.begin() + static_cast<long>(jpeg.size() / 2));
+  EXPECT_EQ(convertToGray(PixelFormat::kMjpeg, half.data(), half.size(), {w, h, 0}, &out, &why),
+            ConvertResult::kCorrupt);
+  EXPECT_TRUE(out.empty());
+  EXPECT_NE(why.find("MJPEG"), std::string::npos) << why;
+
+  ASSERT_GE(jpeg.size(), 2u);
+  std::vector<uint8_t> padded(jpeg.begin(), jpeg.end() - 2);  // before the EOI marker
+  padded.insert(padded.end(), {0x00, 0x00, 0x00, 0x00, 0xFF, 0xD9});
+  ASSERT_EQ(convertToGray(PixelFormat::kMjpeg, padded.data(), padded.size(), {w, h, 0}, &out, &why),
+            ConvertResult::kOk)
+      << why;
+  cv::Mat diff;
+  cv::absdiff(out, g, diff);
+  EXPECT_LT(cv::mean(diff)[0], 3.0);
+}
+
 TEST(PixelFormat, ResultNeverReusesTheMemoryOfAPreviousImage) {
   const int w = 4, h = 2;
   std::vector<uint8_t> a(8, 1), b(8, 2);
