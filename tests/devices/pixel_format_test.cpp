@@ -106,22 +106,35 @@ TEST(PixelFormat, ShortRawBufferIsAFormatMismatch) {
   EXPECT_EQ(requiredBytes(PixelFormat::kGrey, {10, 3, 16}), 16u * 2 + 10);
 }
 
-TEST(PixelFormat, MjpegDecodesToGreyAndRejectsGarbageAndOtherSizes) {
-  const int w = 64, h = 48;
-  const cv::Mat g = pattern(w, h);
+std::vector<uint8_t> jpegOf(const cv::Mat& img) {
   std::vector<uint8_t> jpeg;
-  ASSERT_TRUE(cv::imencode(".jpg", g, jpeg, {cv::IMWRITE_JPEG_QUALITY, 98}));
+  EXPECT_TRUE(cv::imencode(".jpg", img, jpeg, {cv::IMWRITE_JPEG_QUALITY, 98}));
+  return jpeg;
+}
+
+// Decodes `jpeg` as a frame of expected's size and checks that it is `expected`.
+void expectMjpegDecodesTo(const std::vector<uint8_t>& jpeg, const cv::Mat& expected) {
   cv::Mat out;
   std::string why;
-  ASSERT_EQ(convertToGray(PixelFormat::kMjpeg, jpeg.data(), jpeg.size(), {w, h, 0}, &out, &why),
+  ASSERT_EQ(convertToGray(PixelFormat::kMjpeg, jpeg.data(), jpeg.size(),
+                          {expected.cols, expected.rows, 0}, &out, &why),
             ConvertResult::kOk)
       << why;
   ASSERT_EQ(out.type(), CV_8UC1);
-  ASSERT_EQ(out.size(), g.size());
+  ASSERT_EQ(out.size(), expected.size());
   cv::Mat diff;
-  cv::absdiff(out, g, diff);
+  cv::absdiff(out, expected, diff);
   EXPECT_LT(cv::mean(diff)[0], 3.0);  // JPEG at quality 98 is close, not exact
+}
 
+TEST(PixelFormat, MjpegDecodesToGreyAndRejectsGarbageAndOtherSizes) {
+  const int w = 64, h = 48;
+  const cv::Mat g = pattern(w, h);
+  const std::vector<uint8_t> jpeg = jpegOf(g);
+  expectMjpegDecodesTo(jpeg, g);
+
+  cv::Mat out;
+  std::string why;
   EXPECT_EQ(convertToGray(PixelFormat::kMjpeg, jpeg.data(), jpeg.size(), {w * 2, h, 0}, &out, &why),
             ConvertResult::kFormatMismatch);
   const std::vector<uint8_t> garbage(500, 0x5A);
@@ -131,23 +144,13 @@ TEST(PixelFormat, MjpegDecodesToGreyAndRejectsGarbageAndOtherSizes) {
   EXPECT_TRUE(out.empty());
 }
 
-// What USB cameras send: colour JPEG with 4:2:0 chroma. The grey result is its luma, which for a
-// grey picture encoded as colour is the picture itself (within JPEG's loss).
+// What USB cameras send: colour JPEG (libjpeg's default chroma is 4:2:0). The grey result is its
+// luma, which for a grey picture encoded as colour is the picture itself (within JPEG's loss).
 TEST(PixelFormat, MjpegColourFrameDecodesToItsLuma) {
-  const int w = 64, h = 48;
-  const cv::Mat g = pattern(w, h);
+  const cv::Mat g = pattern(64, 48);
   cv::Mat bgr;
   cv::merge(std::vector<cv::Mat>{g, g, g}, bgr);
-  std::vector<uint8_t> jpeg;
-  ASSERT_TRUE(cv::imencode(".jpg", bgr, jpeg, {cv::IMWRITE_JPEG_QUALITY, 98}));  // libjpeg: 4:2:0
-  cv::Mat out;
-  std::string why;
-  ASSERT_EQ(convertToGray(PixelFormat::kMjpeg, jpeg.data(), jpeg.size(), {w, h, 0}, &out, &why),
-            ConvertResult::kOk)
-      << why;
-  cv::Mat diff;
-  cv::absdiff(out, g, diff);
-  EXPECT_LT(cv::mean(diff)[0], 3.0);
+  expectMjpegDecodesTo(jpegOf(bgr), g);
 }
 
 // A frame cut short (a USB transfer lost its tail) is corrupt, not a picture with a grey bottom;
@@ -155,8 +158,8 @@ TEST(PixelFormat, MjpegColourFrameDecodesToItsLuma) {
 TEST(PixelFormat, MjpegTruncatedFrameIsCorruptTrailingBytesAreNot) {
   const int w = 64, h = 48;
   const cv::Mat g = pattern(w, h);
-  std::vector<uint8_t> jpeg;
-  ASSERT_TRUE(cv::imencode(".jpg", g, jpeg, {cv::IMWRITE_JPEG_QUALITY, 98}));
+  const std::vector<uint8_t> jpeg = jpegOf(g);
+  ASSERT_GE(jpeg.size(), 2u);
   cv::Mat out;
   std::string why;
   const std::vector<uint8_t> half(jpeg.begin(), jpeg.begin() + static_cast<long>(jpeg.size() / 2));
@@ -165,15 +168,9 @@ TEST(PixelFormat, MjpegTruncatedFrameIsCorruptTrailingBytesAreNot) {
   EXPECT_TRUE(out.empty());
   EXPECT_NE(why.find("MJPEG"), std::string::npos) << why;
 
-  ASSERT_GE(jpeg.size(), 2u);
   std::vector<uint8_t> padded(jpeg.begin(), jpeg.end() - 2);  // before the EOI marker
   padded.insert(padded.end(), {0x00, 0x00, 0x00, 0x00, 0xFF, 0xD9});
-  ASSERT_EQ(convertToGray(PixelFormat::kMjpeg, padded.data(), padded.size(), {w, h, 0}, &out, &why),
-            ConvertResult::kOk)
-      << why;
-  cv::Mat diff;
-  cv::absdiff(out, g, diff);
-  EXPECT_LT(cv::mean(diff)[0], 3.0);
+  expectMjpegDecodesTo(padded, g);
 }
 
 TEST(PixelFormat, ResultNeverReusesTheMemoryOfAPreviousImage) {
