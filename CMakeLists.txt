@@ -28,8 +28,8 @@ if(VCALIB_SANITIZE)
 endif()
 
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio calib3d features2d video)
-# Each library links the OpenCV modules it uses: imgcodecs and videoio bring ~220 more shared
-# libraries (GDAL, FFmpeg, GStreamer), which only the file readers and writers need, not vcalibd.
+# Each library links the OpenCV modules it uses: imgcodecs and videoio bring over a hundred more
+# shared libraries (GDAL, FFmpeg, GStreamer), which only the file readers and writers need.
 set(VCALIB_OPENCV_COMPUTE opencv_core opencv_imgproc opencv_calib3d opencv_features2d opencv_video)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)

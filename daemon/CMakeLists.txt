@@ -9,7 +9,7 @@ target_link_libraries(vcalib_daemon PUBLIC vcalib_drivers vcalib_lcmtypes PkgCon
 add_executable(vcalibd ${CMAKE_CURRENT_SOURCE_DIR}/vcalibd_main.cpp)
 target_link_libraries(vcalibd PRIVATE vcalib_daemon)
 # Only the shared libraries vcalibd's own code calls: not the image-file and video readers that
-# the libraries it shares with the vcalib tool link (tests/systemd checks the list).
+# the libraries it shares with the vcalib tool link (CTest daemon.VcalibdLoadsNoFileCodecLibraries).
 target_link_options(vcalibd PRIVATE LINKER:--as-needed)
 vcalib_sources(_cli ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
 add_executable(vcalib ${CMAKE_CURRENT_SOURCE_DIR}/vcalib_main.cpp ${_cli})

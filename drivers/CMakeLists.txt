@@ -11,7 +11,8 @@ target_link_libraries(vcalib_can PUBLIC vcalib_estimator vcalib_base)
 # Simulator: rendered drives with known truth, simulated CAN.
 vcalib_sources(_sim ${CMAKE_CURRENT_SOURCE_DIR}/sim/*.cpp)
 add_library(vcalib_sim STATIC ${_sim})
-target_link_libraries(vcalib_sim PUBLIC vcalib_estimator vcalib_base vcalib_can yaml-cpp opencv_imgcodecs)
+target_link_libraries(vcalib_sim PUBLIC vcalib_estimator vcalib_base vcalib_can yaml-cpp
+                      opencv_imgcodecs)
 
 # Devices and outputs: V4L2 camera, GPIO (libgpiod 1.6), LCM publisher.
 vcalib_sources(_devices ${CMAKE_CURRENT_SOURCE_DIR}/camera/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/output/*.cpp)

@@ -26,7 +26,7 @@ vcalib_test(recorded vcalib_recorded vcalib_sim)
 vcalib_test(daemon vcalib_daemon)
 
 # vcalibd loads only the shared libraries its own code needs (daemon/CMakeLists.txt): no image-file
-# or video codecs, which would add ~220 libraries and ~45 MB to every camera's process.
+# or video codecs, which added 113 libraries and ~40 MB to every camera's process.
 add_test(NAME daemon.VcalibdLoadsNoFileCodecLibraries
          COMMAND sh -c "ldd \"$1\" | tee /dev/stderr | awk 'END {print NR \" shared libraries\"}'; \
                         ! ldd \"$1\" | grep -E 'opencv_(imgcodecs|videoio)|gdal|avcodec|gstreamer'"
