@@ -19,6 +19,18 @@ const char* toString(CalibrationStatus status) {
   return "uncalibrated";
 }
 
+const char* toString(ObservedStatus status) {
+  switch (status) {
+    case ObservedStatus::kUnknown:
+      return "unknown";
+    case ObservedStatus::kObserving:
+      return "observing";
+    case ObservedStatus::kKnown:
+      return "known";
+  }
+  return "unknown";
+}
+
 bool parseCalibrationStatus(const std::string& name, CalibrationStatus* status) {
   for (auto s : {CalibrationStatus::kUncalibrated, CalibrationStatus::kCalibrating,
                  CalibrationStatus::kCalibrated, CalibrationStatus::kRecalibrating,

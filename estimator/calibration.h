@@ -21,6 +21,29 @@ const char* toString(CalibrationStatus status);
 /// Inverse of toString; false on an unknown name.
 bool parseCalibrationStatus(const std::string& name, CalibrationStatus* status);
 
+/// The camera's rotation between the two frames of the newest measured pair, as vision saw it.
+struct PairRotation {
+  bool valid = false;  ///< the newest fed pair gave a rotation
+  int64_t t0_ns = 0;   ///< the pair's previous frame
+  int64_t t1_ns = 0;   ///< the pair's current frame
+  /// Body rotation rates about VCS x, y, z (roll, pitch, yaw rate), rad/s, right-handed (yaw
+  /// positive counter-clockwise seen from above, pitch positive nose down, as ISO 8855).
+  Eigen::Vector3d rate_v_rad_s = Eigen::Vector3d::Zero();
+};
+
+/// Whether an estimated quantity has been observed well enough to be used.
+enum class ObservedStatus { kUnknown, kObserving, kKnown };
+/// "unknown", "observing", "known".
+const char* toString(ObservedStatus status);
+
+/// The camera's distance ahead of the rear axle (ARCHITECTURE.md "Lever arm"), seen in curves.
+struct LeverArmEstimate {
+  ObservedStatus status = ObservedStatus::kUnknown;
+  double x_m = 0.0;     ///< lever_arm_x_m (valid unless status is kUnknown)
+  double std_m = 0.0;   ///< 1-sigma uncertainty of x_m
+  int64_t samples = 0;  ///< curve pairs that contributed
+};
+
 /// One snapshot of the calibration, produced after every frame pair fed to the calibrator.
 struct Calibration {
   int64_t t_ns = 0;  ///< timestamp of the newest frame fed
@@ -37,6 +60,8 @@ struct Calibration {
   int64_t frame_pairs_fed = 0;                ///< frame pairs given to feed()
   int64_t measurements = 0;                   ///< measurements accepted by the filter
   std::map<std::string, int64_t> rejections;  ///< estimator rejection counters by reason
+  PairRotation pair_rotation;                 ///< the newest fed pair's rotation (vision)
+  LeverArmEstimate lever_arm;                 ///< camera ahead of the rear axle
 };
 
 }  // namespace vcalib
