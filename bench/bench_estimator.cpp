@@ -42,7 +42,7 @@ const Drive& drive(int width, int height) {
   return cache.emplace(std::make_pair(width, height), std::move(d)).first->second;
 }
 
-template <bool kBaseline, bool kBlockMatching = false>
+template <bool kBaseline, bool kBlockMatching = false, bool kPairRotation = true>
 void BM_FramePair(benchmark::State& state) {
   cv::setNumThreads(1);
   const Drive& d = drive(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
@@ -55,6 +55,7 @@ void BM_FramePair(benchmark::State& state) {
   vcalib::CalibratorOptions options;
   if (kBlockMatching)  // the epipolar stage's tracker: Shi-Tomasi + SAD instead of KLT
     options.measurer.tracker.method = vcalib::TrackerOptions::Method::kBlockMatching;
+  options.measurer.motion.estimate_rotation = kPairRotation;
   std::unique_ptr<vcalib::PairCalibrator> cal =
       kBaseline ? vcalib::makeOpenCvBaseline(d.scenario.camera, nominal, options)
                 : vcalib::makeCalibrator(d.scenario.camera, nominal, options);
@@ -93,6 +94,10 @@ void resolutions(benchmark::internal::Benchmark* b) {
 }
 
 BENCHMARK_TEMPLATE(BM_FramePair, false)->Name("vcalib_pair")->Apply(resolutions);
+// The pure-translation pair model of paper 003 (no pair rotation): the cost of the rotation.
+BENCHMARK_TEMPLATE(BM_FramePair, false, false, false)
+    ->Name("vcalib_pair_translation_only")
+    ->Apply(resolutions);
 // The same with Shi-Tomasi + SAD block matching instead of KLT (tracker comparison).
 BENCHMARK_TEMPLATE(BM_FramePair, false, true)->Name("vcalib_pair_bm")->Apply(resolutions);
 BENCHMARK_TEMPLATE(BM_FramePair, true)->Name("opencv_baseline_pair")->Apply(resolutions);

@@ -377,6 +377,7 @@ void parseAll(Ctx* ctx, const YAML::Node& root, DaemonConfig* c) {
           "unknown tracker \"" + tracker + "\" (klt, block_matching)");
     e.measurer.tracker.method = tracker == "block_matching" ? TrackerOptions::Method::kBlockMatching
                                                             : TrackerOptions::Method::kKlt;
+    m.boolean("pair_rotation", &e.measurer.motion.estimate_rotation);
     RectifyOptions& roi = e.measurer.rectify;
     m.number("road_roi_min_m", &roi.roi_min_range_m);
     m.number("road_roi_max_m", &roi.roi_max_range_m);

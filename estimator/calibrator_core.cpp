@@ -131,6 +131,12 @@ const Calibration& CalibratorCore::reject(int64_t t_ns, const std::string& reaso
 }
 
 const Calibration& CalibratorCore::update(int64_t t_ns, const PairMeasurement& m) {
+  // The pair's rotation is known from the epipolar stage on, also when a later stage failed.
+  PairRotation& pr = calibration_.pair_rotation;
+  pr.valid = m.omega_c.has_value() && m.rate_v_rad_s.allFinite();
+  pr.t0_ns = m.t0_ns;
+  pr.t1_ns = m.t1_ns;
+  pr.rate_v_rad_s = pr.valid ? m.rate_v_rad_s : Eigen::Vector3d::Zero();
   if (!m.ok) return reject(t_ns, m.rejection);
   if (!isRotation(m.R_VtoC)) return reject(t_ns, "invalid_measurement");
   ++calibration_.frame_pairs_fed;

@@ -9,7 +9,7 @@
 namespace vcalib {
 
 bool MeasurerOptions::isValid(std::string* why) const {
-  if (!tracker.isValid(why) || !translation.isValid(why) || !rectify.isValid(why) ||
+  if (!tracker.isValid(why) || !motion.isValid(why) || !rectify.isValid(why) ||
       !disparity.isValid(why) || !rotation.isValid(why))
     return false;
   auto fail = [&](const char* msg) {
@@ -98,6 +98,8 @@ PairMeasurement PairMeasurer::Impl::measure(const Frame& prev, const Frame& cur,
     return out;
   };
   if (diag) *diag = PairDiagnostics{};
+  out.t0_ns = prev.t_ns;
+  out.t1_ns = cur.t_ns;
   for (const Frame* f : {&prev, &cur})
     if (f->gray.empty() || f->gray.type() != CV_8UC1 || f->gray.cols != cam.width ||
         f->gray.rows != cam.height)
@@ -114,12 +116,20 @@ PairMeasurement PairMeasurer::Impl::measure(const Frame& prev, const Frame& cur,
   const double ds_pred =
       motion.speed_known ? motion.distance_m
                          : (im.last_theta > 0 ? im.last_theta : o.default_theta) * height_prior_m;
+  // The rotation the CAN yaw rate predicts: the vehicle turns by psi about its up axis, so the
+  // camera rotates by -psi about r3 (M_cur = R_e Rz(-psi) R_e^T M_prev + ...).
+  const double dt_s = 1e-9 * static_cast<double>(cur.t_ns - prev.t_ns);
+  const Eigen::Vector3d omega_prior = -motion.yaw_rate_rad_s * dt_s * r3_prior;
+  const Eigen::Matrix3d R_prior_pair = rotationExp(omega_prior);
   const FlowPrediction predict = [&](const cv::Point2f& p, cv::Point2f* q) {
     const Eigen::Vector2d m = cam.normalize({p.x, p.y});
     const Eigen::Vector3d ray(m.x(), m.y(), 1.0);
     const double up = r3_prior.dot(ray);
-    if (!(up < -1e-3)) return false;
-    const Eigen::Vector3d M1 = ray * (-height_prior_m / up) - ds_pred * r1_prior;
+    // Road points move by the predicted translation, points above the horizon by the rotation.
+    const Eigen::Vector3d M1 = up < -1e-3
+                                   ? Eigen::Vector3d(R_prior_pair * ray * (-height_prior_m / up) -
+                                                     ds_pred * r1_prior)
+                                   : Eigen::Vector3d(R_prior_pair * ray);
     Eigen::Vector2d px;
     if (!cam.projectPoint(M1, &px)) return false;
     *q = cv::Point2f(static_cast<float>(px.x()), static_cast<float>(px.y()));
@@ -136,8 +146,10 @@ PairMeasurement PairMeasurer::Impl::measure(const Frame& prev, const Frame& cur,
     t0 = cv::getTickCount();
   }
 
-  // 2. Motion direction (eq. 15).
-  const TranslationResult tr = estimateTranslation(m0, m1, focal, -r1_prior, o.translation);
+  // 2. Rotation and motion direction (eq. 15 after derotation, docs/estimator.md section 2).
+  const PairMotionResult pm =
+      estimatePairMotion(m0, m1, focal, omega_prior, r3_prior, -r1_prior, o.motion);
+  const TranslationResult& tr = pm.translation;
   out.epipolar_tracks = static_cast<int>(m0.size());
   out.epipolar_inliers = tr.inliers;
   if (diag) {
@@ -149,8 +161,10 @@ PairMeasurement PairMeasurer::Impl::measure(const Frame& prev, const Frame& cur,
     diag->stage_ms[1] = msSince(t0);
     t0 = cv::getTickCount();
   }
-  if (!tr.ok) return reject(tr.rejection);
+  if (!pm.ok) return reject(pm.rejection);
   out.t_c = tr.t_c;
+  out.omega_c = pm.omega_c;
+  if (dt_s > 0) out.rate_v_rad_s = -R_prior_VtoC.transpose() * pm.omega_c / dt_s;
 
   // 3. Rectification around the motion direction, road ROI from the prior.
   const Eigen::Vector3d r1_rect =
@@ -183,8 +197,9 @@ PairMeasurement PairMeasurer::Impl::measure(const Frame& prev, const Frame& cur,
       matchRoadFeatures(rect_prev, rect_cur, maps.valid, pred, o.disparity, &dstats);
   std::vector<Eigen::Vector3d> ray0(matches.size()), ray1(matches.size());
   for (size_t i = 0; i < matches.size(); ++i) {
-    ray0[i] = V.ray(matches[i].x, matches[i].y);
-    ray1[i] = V.ray(matches[i].x + matches[i].d, matches[i].y);
+    // Derotated into the mid frame, where the pair's motion is the translation t_c.
+    ray0[i] = pm.R_half * V.ray(matches[i].x, matches[i].y);
+    ray1[i] = pm.R_half.transpose() * V.ray(matches[i].x + matches[i].d, matches[i].y);
   }
   if (diag) {
     diag->stage_ms[2] = msSince(t0);
@@ -199,7 +214,9 @@ PairMeasurement PairMeasurer::Impl::measure(const Frame& prev, const Frame& cur,
   if (diag) {
     for (size_t i = 0; i < matches.size(); ++i) {
       Eigen::Vector2d a, b;
-      if (!cam.projectPoint(ray0[i], &a) || !cam.projectPoint(ray1[i], &b)) continue;
+      if (!cam.projectPoint(pm.R_half.transpose() * ray0[i], &a) ||
+          !cam.projectPoint(pm.R_half * ray1[i], &b))
+        continue;
       diag->road_prev_px.push_back(a);
       diag->road_cur_px.push_back(b);
       diag->road_inlier.push_back(rr.inlier[i]);

@@ -10,10 +10,10 @@
 #include "estimator/camera_model.h"
 #include "estimator/diagnostics.h"
 #include "estimator/feature_tracking.h"
+#include "estimator/pair_motion.h"
 #include "estimator/rectification.h"
 #include "estimator/road_disparity.h"
 #include "estimator/road_rotation.h"
-#include "estimator/translation.h"
 #include "estimator/types.h"
 
 namespace vcalib {
@@ -21,10 +21,16 @@ namespace vcalib {
 /// One measurement from one frame pair, before filtering.
 struct PairMeasurement {
   bool ok = false;
+  int64_t t0_ns = 0, t1_ns = 0;  ///< the pair's frames
   /// When !ok: a stable snake_case reason, counted by the calibrator (e.g. "too_few_tracks",
   /// "epipolar_degenerate", "no_motion", "too_few_road_features", "rotation_degenerate").
   std::string rejection;
-  Eigen::Vector3d t_c = Eigen::Vector3d::Zero();  ///< unit motion direction, camera frame
+  Eigen::Vector3d t_c = Eigen::Vector3d::Zero();  ///< unit motion direction, camera (mid) frame
+  /// Camera rotation between the frames, M_cur = Exp(omega_c) M_prev + s t (valid from the
+  /// epipolar stage on, i.e. also when a later stage rejects the pair).
+  std::optional<Eigen::Vector3d> omega_c;
+  /// The same as body rates about VCS x, y, z (roll, pitch, yaw rate), rad/s, through the prior.
+  Eigen::Vector3d rate_v_rad_s = Eigen::Vector3d::Zero();
   int epipolar_inliers = 0;
   int epipolar_tracks = 0;
   Eigen::Matrix3d R_VtoC = Eigen::Matrix3d::Identity();  ///< measured R_e
@@ -38,12 +44,12 @@ struct PairMeasurement {
 /// Every tunable of the per-pair stages, with defaults (see docs/estimator.md).
 struct MeasurerOptions {
   TrackerOptions tracker;            ///< corners + KLT (epipolar stage input)
-  TranslationOptions translation;    ///< t_c: 2-point RANSAC + refinement
+  PairMotionOptions motion;          ///< rotation + t_c: derotation, 2-point RANSAC, refinement
   RectifyOptions rectify;            ///< virtual camera, road ROI, map cache
   DisparityOptions disparity;        ///< road features and 1-D SSD disparities
   RoadRotationOptions rotation;      ///< R_e and theta from the road features
   double min_distance_m = 0.05;      ///< known travelled distance below this: "no_motion"
-  double max_yaw_rate_rad_s = 0.05;  ///< |known yaw rate| above this: "turning"
+  double max_yaw_rate_rad_s = 0.1;   ///< |known yaw rate| above this: "turning"
   double default_theta = 0.2;  ///< delta_s / h assumed for the first flow prediction (no speed)
   /// Rectify around the pair's own t_c (true) or the prior's motion direction (false).
   bool rectify_with_pair_direction = true;

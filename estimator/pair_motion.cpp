@@ -1,0 +1,174 @@
+// Rotation-aware pair motion: derotate by the prior, 2-point RANSAC, robust Gauss-Newton over
+// rotation and translation direction with the prior, repeated; t_c in the mid frame.
+#include "estimator/pair_motion.h"
+
+#include <cmath>
+#include <limits>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Geometry>
+
+namespace vcalib {
+
+bool PairMotionOptions::isValid(std::string* why) const {
+  if (!translation.isValid(why)) return false;
+  auto fail = [&](const char* msg) {
+    if (why) *why = msg;
+    return false;
+  };
+  if (passes < 1) return fail("pair_motion.passes must be >= 1");
+  if (refine_iterations < 1) return fail("pair_motion.refine_iterations must be >= 1");
+  if (!(prior_yaw_sigma_rad > 0) || !std::isfinite(prior_yaw_sigma_rad))
+    return fail("pair_motion.prior_yaw_sigma_rad must be > 0");
+  if (!(prior_tilt_sigma_rad > 0) || !std::isfinite(prior_tilt_sigma_rad))
+    return fail("pair_motion.prior_tilt_sigma_rad must be > 0");
+  if (!(robust_scale_px > 0)) return fail("pair_motion.robust_scale_px must be > 0");
+  if (!(max_rotation_rad > 0)) return fail("pair_motion.max_rotation_rad must be > 0");
+  return true;
+}
+
+Eigen::Vector3d rotationLog(const Eigen::Matrix3d& R) {
+  const Eigen::AngleAxisd aa(R);
+  return aa.angle() * aa.axis();
+}
+
+Eigen::Matrix3d rotationExp(const Eigen::Vector3d& omega) {
+  const double angle = omega.norm();
+  if (!(angle > 0)) return Eigen::Matrix3d::Identity();
+  return Eigen::AngleAxisd(angle, omega / angle).toRotationMatrix();
+}
+
+namespace {
+
+Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
+  Eigen::Matrix3d S;
+  S << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+  return S;
+}
+
+// Signed Sampson residual of x1^T E x0 (normalised units); NaN when degenerate.
+double signedSampson(const Eigen::Matrix3d& E, const Eigen::Vector2d& m, const Eigen::Vector2d& m1) {
+  const Eigen::Vector3d x0(m.x(), m.y(), 1.0), x1(m1.x(), m1.y(), 1.0);
+  const Eigen::Vector3d Ex0 = E * x0, Etx1 = E.transpose() * x1;
+  const double den = Ex0.head<2>().squaredNorm() + Etx1.head<2>().squaredNorm();
+  if (!(den > 0)) return std::numeric_limits<double>::quiet_NaN();
+  return x1.dot(Ex0) / std::sqrt(den);
+}
+
+// Two unit vectors orthogonal to t (and to each other).
+Eigen::Matrix<double, 3, 2> tangentBasis(const Eigen::Vector3d& t) {
+  const Eigen::Vector3d a = std::abs(t.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+  Eigen::Matrix<double, 3, 2> B;
+  B.col(0) = t.cross(a).normalized();
+  B.col(1) = t.cross(B.col(0));
+  return B;
+}
+
+// Robust Gauss-Newton over (omega, t) minimising the squared Sampson distances (px) of the
+// tracks in `use` plus the prior on omega; the track set is re-selected each step (Sampson
+// below `gate` normalised units). omega and t (current-frame coordinates) are updated in place.
+void refineJoint(const std::vector<Eigen::Vector2d>& m0, const std::vector<Eigen::Vector2d>& m1,
+                 std::vector<int> use, double focal_px, const Eigen::Vector3d& omega_prior,
+                 const Eigen::Matrix3d& prior_info, double gate, const PairMotionOptions& o,
+                 Eigen::Vector3d* omega, Eigen::Vector3d* t) {
+  const double c2 = o.robust_scale_px * o.robust_scale_px;
+  const double h = 1e-7;
+  const int n = static_cast<int>(m0.size());
+  for (int it = 0; it < o.refine_iterations; ++it) {
+    const Eigen::Matrix3d R = rotationExp(*omega);
+    const Eigen::Matrix<double, 3, 2> B = tangentBasis(*t);
+    // Perturbed essential matrices for forward differences: omega (3) and t (2).
+    Eigen::Matrix3d E[6];
+    E[0] = skew(*t) * R;
+    for (int k = 0; k < 3; ++k)
+      E[1 + k] = skew(*t) * rotationExp(*omega + h * Eigen::Vector3d::Unit(k));
+    for (int k = 0; k < 2; ++k) E[4 + k] = skew((*t + h * B.col(k)).normalized()) * R;
+    Eigen::Matrix<double, 5, 5> H = Eigen::Matrix<double, 5, 5>::Zero();
+    Eigen::Matrix<double, 5, 1> g = Eigen::Matrix<double, 5, 1>::Zero();
+    if (it > 0) {
+      use.clear();
+      for (int i = 0; i < n; ++i)
+        if (std::abs(signedSampson(E[0], m0[i], m1[i])) < gate) use.push_back(i);
+    }
+    if (use.size() < 5) return;
+    for (int i : use) {
+      const double r = signedSampson(E[0], m0[i], m1[i]) * focal_px;
+      if (!std::isfinite(r)) continue;
+      Eigen::Matrix<double, 5, 1> J;
+      bool finite = true;
+      for (int k = 0; k < 5; ++k) {
+        J(k) = (signedSampson(E[1 + k], m0[i], m1[i]) * focal_px - r) / h;
+        finite = finite && std::isfinite(J(k));
+      }
+      if (!finite) continue;
+      const double w = 1.0 / (1.0 + r * r / c2);  // Cauchy (IRLS)
+      H += w * J * J.transpose();
+      g += w * J * r;
+    }
+    H.topLeftCorner<3, 3>() += prior_info;
+    g.head<3>() += prior_info * (*omega - omega_prior);
+    const Eigen::Matrix<double, 5, 1> dx = H.ldlt().solve(-g);
+    if (!dx.allFinite()) return;
+    *omega += dx.head<3>();
+    *t = (*t + B * dx.tail<2>()).normalized();
+    if (dx.norm() < 1e-9) return;
+  }
+}
+
+}  // namespace
+
+double epipolarSampsonError(const Eigen::Matrix3d& R, const Eigen::Vector3d& t,
+                            const Eigen::Vector2d& m, const Eigen::Vector2d& m_cur) {
+  const double e = signedSampson(skew(t) * R, m, m_cur);
+  return std::isfinite(e) ? std::abs(e) : std::numeric_limits<double>::infinity();
+}
+
+PairMotionResult estimatePairMotion(const std::vector<Eigen::Vector2d>& m_prev,
+                                    const std::vector<Eigen::Vector2d>& m_cur, double focal_px,
+                                    const Eigen::Vector3d& omega_prior_c,
+                                    const Eigen::Vector3d& up_c, const Eigen::Vector3d& t_hint,
+                                    const PairMotionOptions& o) {
+  PairMotionResult res;
+  const size_t n = std::min(m_prev.size(), m_cur.size());
+  const Eigen::Vector3d u = up_c.normalized();
+  const Eigen::Matrix3d prior_info =
+      u * u.transpose() / (o.prior_yaw_sigma_rad * o.prior_yaw_sigma_rad) +
+      (Eigen::Matrix3d::Identity() - u * u.transpose()) /
+          (o.prior_tilt_sigma_rad * o.prior_tilt_sigma_rad);
+  const double gate = 2.0 * o.translation.inlier_threshold_px / focal_px;
+  Eigen::Vector3d omega = o.estimate_rotation ? omega_prior_c : Eigen::Vector3d::Zero();
+  std::vector<Eigen::Vector2d> a(n), b(n);
+  const int passes = o.estimate_rotation ? o.passes : 0;
+  for (int pass = 0; pass <= passes; ++pass) {
+    if (!omega.allFinite() || omega.norm() > o.max_rotation_rad) {
+      res.rejection = "rotation_too_large";
+      return res;
+    }
+    // Derotate both frames halfway: between a and b the motion is a pure translation.
+    const Eigen::Matrix3d R_half = rotationExp(0.5 * omega);
+    const Eigen::Matrix3d R_half_t = R_half.transpose();
+    for (size_t i = 0; i < n; ++i) {
+      const Eigen::Vector3d p = R_half * Eigen::Vector3d(m_prev[i].x(), m_prev[i].y(), 1.0);
+      const Eigen::Vector3d q = R_half_t * Eigen::Vector3d(m_cur[i].x(), m_cur[i].y(), 1.0);
+      a[i] = p.head<2>() / p.z();
+      b[i] = q.head<2>() / q.z();
+    }
+    res.translation = estimateTranslation(a, b, focal_px, t_hint, o.translation);
+    res.omega_c = omega;
+    res.R_half = R_half;
+    if (!res.translation.ok) {
+      res.rejection = res.translation.rejection;
+      return res;
+    }
+    if (pass == passes) break;
+    std::vector<int> use;
+    for (size_t i = 0; i < n; ++i)
+      if (res.translation.inlier[i]) use.push_back(static_cast<int>(i));
+    Eigen::Vector3d t = R_half * res.translation.t_c;  // current-frame coordinates
+    refineJoint(m_prev, m_cur, use, focal_px, omega_prior_c, prior_info, gate, o, &omega, &t);
+  }
+  res.ok = true;
+  return res;
+}
+
+}  // namespace vcalib
