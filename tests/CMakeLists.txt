@@ -3,8 +3,16 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 set(VCALIB_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "shared/data folder (tests skip when absent)")
 
+# Test support (not part of any test executable's glob): ground truth of KITTI raw drives from
+# their own files (calib, OXTS, lidar).
+set(_support_srcs ${CMAKE_CURRENT_SOURCE_DIR}/recorded/kitti_raw_truth.cpp)
+add_library(vcalib_kitti_truth STATIC ${CMAKE_CURRENT_SOURCE_DIR}/recorded/kitti_raw_truth.cpp)
+target_link_libraries(vcalib_kitti_truth PUBLIC Eigen3::Eigen)
+target_include_directories(vcalib_kitti_truth PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+
 function(vcalib_test area)
   vcalib_sources(_srcs ${CMAKE_CURRENT_SOURCE_DIR}/${area}/*.cpp)
+  list(REMOVE_ITEM _srcs ${_support_srcs})
   if(NOT _srcs)
     return()
   endif()
@@ -22,7 +30,7 @@ vcalib_test(estimator_sim vcalib_estimator vcalib_sim)  # image-based, on simula
 vcalib_test(sim vcalib_sim)
 vcalib_test(can vcalib_can vcalib_sim)
 vcalib_test(devices vcalib_devices opencv_imgcodecs)  # imencode makes test JPEGs
-vcalib_test(recorded vcalib_recorded vcalib_sim)
+vcalib_test(recorded vcalib_recorded vcalib_sim vcalib_kitti_truth)
 vcalib_test(daemon vcalib_daemon)
 
 # vcalibd loads only the shared libraries its own code needs (daemon/CMakeLists.txt): no image-file
