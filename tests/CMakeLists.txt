@@ -4,11 +4,15 @@ include(GoogleTest)
 set(VCALIB_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "shared/data folder (tests skip when absent)")
 
 # Test support (not part of any test executable's glob): ground truth of KITTI raw drives from
-# their own files (calib, OXTS, lidar).
-set(_support_srcs ${CMAKE_CURRENT_SOURCE_DIR}/recorded/kitti_raw_truth.cpp)
+# their own files (calib, OXTS, lidar), and replays on them scored against it (the real-drive tests
+# and bench/real_drive_accuracy).
+set(_support_srcs ${CMAKE_CURRENT_SOURCE_DIR}/recorded/kitti_raw_truth.cpp
+                  ${CMAKE_CURRENT_SOURCE_DIR}/recorded/real_drive_score.cpp)
 add_library(vcalib_kitti_truth STATIC ${CMAKE_CURRENT_SOURCE_DIR}/recorded/kitti_raw_truth.cpp)
 target_link_libraries(vcalib_kitti_truth PUBLIC Eigen3::Eigen)
 target_include_directories(vcalib_kitti_truth PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+add_library(vcalib_real_drive_score STATIC ${CMAKE_CURRENT_SOURCE_DIR}/recorded/real_drive_score.cpp)
+target_link_libraries(vcalib_real_drive_score PUBLIC vcalib_kitti_truth vcalib_daemon)
 
 function(vcalib_test area)
   vcalib_sources(_srcs ${CMAKE_CURRENT_SOURCE_DIR}/${area}/*.cpp)
@@ -31,7 +35,7 @@ vcalib_test(sim vcalib_sim)
 vcalib_test(can vcalib_can vcalib_sim)
 vcalib_test(devices vcalib_devices opencv_imgcodecs)  # imencode makes test JPEGs
 vcalib_test(recorded vcalib_recorded vcalib_sim vcalib_kitti_truth)
-vcalib_test(daemon vcalib_daemon)
+vcalib_test(daemon vcalib_daemon vcalib_real_drive_score)
 
 # vcalibd loads only the shared libraries its own code needs (daemon/CMakeLists.txt): no image-file
 # or video codecs, which added 113 libraries and ~40 MB to every camera's process.

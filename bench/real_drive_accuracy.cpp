@@ -1,0 +1,120 @@
+// Accuracy of `vcalib replay` on the real KITTI raw drives against truth from their own files.
+//
+// For each drive, gating variant and method (vcalib, opencv-baseline) the replay runs with the
+// README's minimal configuration: nominal mounting 2 deg off the truth in yaw, pitch and roll and
+// the height 10% high (tests/recorded/real_drive_score.h). Truth
+// (tests/recorded/kitti_raw_truth.h): the mean OXTS motion direction over frames >= 5 m/s, the mean
+// lidar road normal and height (drive 0013; drive 0001 has no lidar: its up axis is the IMU's, its
+// height 0013's, same car and day). Eligible pairs: OXTS speed >= 5 m/s, |yaw rate| <= 3 deg/s,
+// |acceleration| <= 1 m/s^2.
+//
+// Usage: real_drive_accuracy [KITTI_RAW_DATE_DIR]   (default ../shared/data/kitti_raw/2011_09_26)
+#include <unistd.h>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+#include <opencv2/core/utility.hpp>
+
+#include "estimator/mounting.h"
+#include "recorded/kitti_raw_truth.h"
+#include "recorded/real_drive_score.h"
+
+namespace {
+
+using vcalib::test::KittiDriveTruth;
+using vcalib::test::RealDriveReference;
+using vcalib::test::ReplayScore;
+
+std::string number(const std::optional<double>& v, const char* format) {
+  if (!v) return "n/a";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, format, *v);
+  return buf;
+}
+
+void printTruth(const char* drive, const KittiDriveTruth& truth, const RealDriveReference& ref) {
+  const vcalib::MountingAngles a = vcalib::mountingFromRotation(ref.R_VtoC);
+  double sum2 = 0;
+  int n = 0;
+  for (const vcalib::test::KittiFrameTruth& f : truth.frames)
+    if (f.speed_m_s >= 5.0)
+      sum2 += std::pow(vcalib::test::angleDeg(f.motion_dir_C, ref.forward_C), 2), ++n;
+  std::printf(
+      "%s: %zu frames, %zu lidar scans; truth mounting yaw %.3f pitch %.3f roll %.3f deg (up from "
+      "%s), height %.4f m; motion direction scatter %.3f deg RMS over %d frames; eligible pairs "
+      "%lld\n",
+      drive, truth.frames.size(), truth.roads.size(), a.yaw_deg, a.pitch_deg, a.roll_deg,
+      ref.up_from_lidar ? "lidar" : "the IMU", ref.height_m, std::sqrt(sum2 / std::max(n, 1)), n,
+      static_cast<long long>(ref.eligible_pairs));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  cv::setNumThreads(1);
+  const std::string date_dir = argc > 1 ? argv[1] : "../shared/data/kitti_raw/2011_09_26";
+  const char* drives[] = {"2011_09_26_drive_0013_sync", "2011_09_26_drive_0001_sync"};
+  const struct {
+    const char* name;
+    const char* yaml;
+  } gatings[] = {{"defaults", ""},
+                 {"3 deg/s, 1 m/s^2", "gating: {max_yaw_rate_deg_s: 3, max_accel_m_s2: 1}"}};
+  const char* methods[] = {"vcalib", "opencv-baseline"};
+  const std::string scratch =
+      (std::filesystem::temp_directory_path() / ("real_drive_accuracy." + std::to_string(getpid())))
+          .string();
+  std::filesystem::create_directories(scratch);
+
+  std::string rows, rejections;
+  double fallback_height_m = NAN;  // drive 0013's lidar height, for 0001 (no lidar)
+  for (const char* drive : drives) {
+    const std::string dir = date_dir + "/" + drive;
+    KittiDriveTruth truth;
+    std::string why;
+    if (!vcalib::test::loadKittiDriveTruth(dir, &truth, &why)) {
+      std::fprintf(stderr, "real_drive_accuracy: %s\n", why.c_str());
+      return 1;
+    }
+    if (!truth.roads.empty()) fallback_height_m = vcalib::test::meanRoadHeight(truth);
+    const RealDriveReference ref = vcalib::test::referenceOf(truth, fallback_height_m);
+    printTruth(drive, truth, ref);
+    for (const auto& gating : gatings) {
+      for (const char* method : methods) {
+        nlohmann::json result;
+        const auto t0 = std::chrono::steady_clock::now();
+        if (!vcalib::test::replayDrive(dir, vcalib::test::realDriveConfig(ref, method, gating.yaml),
+                                       scratch, &result, &why)) {
+          std::fprintf(stderr, "real_drive_accuracy: %s\n", why.c_str());
+          return 1;
+        }
+        const double wall_s =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        const ReplayScore s = vcalib::test::scoreReplay(result, ref, truth.t0_s);
+        char row[512];
+        std::snprintf(
+            row, sizeof row,
+            "| %s | %s | %s | %s | %.3f | %s | %s | %.3f | %lld / %lld | %s | %.0f |\n", drive + 11,
+            gating.name, method, s.status.c_str(), s.motion_dir_err_deg,
+            number(s.road_normal_err_deg, "%.3f").c_str(),
+            number(s.height_err_pct, "%+.2f").c_str(), s.rotation_err_deg,
+            static_cast<long long>(s.pairs_used), static_cast<long long>(s.pairs_eligible),
+            s.first_calibrated_s ? number(s.first_calibrated_s, "%.1f").c_str() : "never", wall_s);
+        rows += row;
+        rejections += std::string("- ") + (drive + 11) + ", " + gating.name + ", " + method +
+                      ": gate " + result["gate_rejections"].dump() + ", estimator " +
+                      result["estimator_rejections"].dump() + "\n";
+        std::fprintf(stderr, "%s", row);
+      }
+    }
+  }
+  std::filesystem::remove_all(scratch);
+  std::printf(
+      "\n| drive | gating | method | status | motion dir err (deg) | road normal err (deg) | "
+      "height err (%%) | R_e err (deg) | pairs used / eligible | first calibrated (s) | wall (s) "
+      "|\n|---|---|---|---|---|---|---|---|---|---|---|\n%s\nRejections:\n%s",
+      rows.c_str(), rejections.c_str());
+  return 0;
+}

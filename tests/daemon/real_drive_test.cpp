@@ -1,0 +1,113 @@
+// Replays of the real KITTI raw drives scored against truth computed from their own files: the
+// real-roads targets (DISABLED_ until the estimator meets them) and today's figures as a floor.
+#include <gtest/gtest.h>
+
+#include "recorded/kitti_raw_truth.h"
+#include "recorded/real_drive_score.h"
+#include "test_paths.h"
+
+namespace vcalib {
+namespace {
+
+using test::ReplayScore;
+
+// What the real-roads target needs of the gate: KITTI's roads curve gently (~1 deg/s).
+constexpr const char* kTargetGating = "gating: {max_yaw_rate_deg_s: 3, max_accel_m_s2: 1}";
+
+struct DriveRun {
+  test::KittiDriveTruth truth;
+  test::RealDriveReference ref;
+  ReplayScore score;
+};
+
+// Truth of `drive` (2011_09_26_drive_XXXX_sync), then a replay with the minimal configuration
+// (nominal 2 deg and 10% off the truth) and `gating`, scored. Drive 0001 has no lidar: its height
+// truth is 0013's (same car, same day, same calibration).
+DriveRun replayScored(const std::string& drive, const std::string& method,
+                      const std::string& gating) {
+  const std::string date = test::sharedDataDir() + "/kitti_raw/2011_09_26/";
+  DriveRun run;
+  std::string why;
+  test::KittiDriveTruth d13;
+  EXPECT_TRUE(test::loadKittiDriveTruth(date + "2011_09_26_drive_0013_sync", &d13, &why)) << why;
+  EXPECT_TRUE(test::loadKittiDriveTruth(date + drive, &run.truth, &why)) << why;
+  run.ref = test::referenceOf(run.truth, test::meanRoadHeight(d13));
+  nlohmann::json result;
+  EXPECT_TRUE(test::replayDrive(date + drive, test::realDriveConfig(run.ref, method, gating),
+                                test::scratchDir(), &result, &why))
+      << why;
+  if (!result.is_null()) run.score = test::scoreReplay(result, run.ref, run.truth.t0_s);
+  return run;
+}
+
+double durationS(const test::KittiDriveTruth& truth) {
+  return truth.frames.empty() ? 0.0 : truth.frames.back().t_s;
+}
+
+// GIVEN the real drive 0013 (144 frames, ~11.7 m/s, gently curving, lidar) and the minimal
+//   configuration with the nominal mounting 2 deg off in yaw, pitch and roll and 10% off in height
+// WHEN it is replayed with the gate the target needs (3 deg/s, 1 m/s^2)
+// THEN the real-roads targets hold: motion direction <= 0.2 deg, road normal <= 0.25 deg, height
+//   <= 2%, >= 80% of the eligible pairs used, calibrated before the end of the drive
+TEST(RealDrive, DISABLED_Drive0013MeetsTheRealRoadsTargets) {
+  VCALIB_REQUIRE_SHARED_DATA();
+  const DriveRun run = replayScored("2011_09_26_drive_0013_sync", "vcalib", kTargetGating);
+  const ReplayScore& s = run.score;
+  EXPECT_LE(s.motion_dir_err_deg, 0.2);
+  ASSERT_TRUE(s.road_normal_err_deg.has_value());
+  EXPECT_LE(*s.road_normal_err_deg, 0.25);
+  ASSERT_TRUE(s.height_err_pct.has_value());
+  EXPECT_LE(std::abs(*s.height_err_pct), 2.0);
+  EXPECT_GE(s.pairs_used, 0.8 * static_cast<double>(s.pairs_eligible));
+  ASSERT_TRUE(s.first_calibrated_s.has_value());
+  EXPECT_LT(*s.first_calibrated_s, durationS(run.truth));
+}
+
+// GIVEN the real drive 0001 (108 frames, ~9.7 m/s, mostly straight, no lidar), the same setup
+// WHEN it is replayed with the target's gate
+// THEN motion direction <= 0.2 deg, height <= 2%, >= 80% of the eligible pairs used
+TEST(RealDrive, DISABLED_Drive0001MeetsTheRealRoadsTargets) {
+  VCALIB_REQUIRE_SHARED_DATA();
+  const ReplayScore s = replayScored("2011_09_26_drive_0001_sync", "vcalib", kTargetGating).score;
+  EXPECT_LE(s.motion_dir_err_deg, 0.2);
+  ASSERT_TRUE(s.height_err_pct.has_value());
+  EXPECT_LE(std::abs(*s.height_err_pct), 2.0);
+  EXPECT_GE(s.pairs_used, 0.8 * static_cast<double>(s.pairs_eligible));
+}
+
+// Today's estimator (before the real-roads work), measured with the same setup as the targets
+// (docs/BENCHMARKS.md, "Real drives (KITTI raw)"): the floors below keep about a third of margin so
+// that a regression fails. The nominal mounting starts 2.39 deg off in motion direction and 3.46
+// deg off in rotation.
+
+// GIVEN drive 0013 and the targets' setup
+// WHEN it is replayed with today's estimator
+// THEN it moves from the nominal towards the truth as far as today's code does (measured: motion
+//   direction 0.85 deg, road normal 0.23 deg, height +3.2%, 90 of 143 eligible pairs used, still
+//   "calibrating" at the end)
+TEST(RealDrive, Drive0013TodaysAccuracy) {
+  VCALIB_REQUIRE_SHARED_DATA();
+  const ReplayScore s = replayScored("2011_09_26_drive_0013_sync", "vcalib", kTargetGating).score;
+  EXPECT_LE(s.motion_dir_err_deg, 1.2);
+  ASSERT_TRUE(s.road_normal_err_deg.has_value());
+  EXPECT_LE(*s.road_normal_err_deg, 0.4);
+  ASSERT_TRUE(s.height_err_pct.has_value());
+  EXPECT_LE(std::abs(*s.height_err_pct), 5.0);
+  EXPECT_LE(s.rotation_err_deg, 1.3);
+  EXPECT_GE(s.pairs_used, 0.5 * static_cast<double>(s.pairs_eligible));
+}
+
+// GIVEN drive 0001 and the targets' setup
+// WHEN it is replayed with today's estimator
+// THEN as today (measured: motion direction 1.01 deg, height -0.1%, 57 of 75 eligible pairs used)
+TEST(RealDrive, Drive0001TodaysAccuracy) {
+  VCALIB_REQUIRE_SHARED_DATA();
+  const ReplayScore s = replayScored("2011_09_26_drive_0001_sync", "vcalib", kTargetGating).score;
+  EXPECT_LE(s.motion_dir_err_deg, 1.4);
+  ASSERT_TRUE(s.height_err_pct.has_value());
+  EXPECT_LE(std::abs(*s.height_err_pct), 3.0);
+  EXPECT_GE(s.pairs_used, 0.6 * static_cast<double>(s.pairs_eligible));
+}
+
+}  // namespace
+}  // namespace vcalib

@@ -1,0 +1,94 @@
+// A `vcalib replay` result on a KITTI raw drive scored against that drive's truth: test side.
+#include "recorded/real_drive_score.h"
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+
+#include "daemon/replay.h"
+#include "estimator/mounting.h"
+
+namespace vcalib::test {
+
+RealDriveReference referenceOf(const KittiDriveTruth& truth, double fallback_height_m,
+                               const EligibleLimits& limits) {
+  RealDriveReference ref;
+  ref.forward_C = meanMotionDirection(truth, limits.min_speed_m_s);
+  ref.up_from_lidar = !truth.roads.empty();
+  ref.up_C = ref.up_from_lidar ? meanRoadUp(truth) : Eigen::Vector3d(truth.R_ImuToC.col(2));
+  ref.height_m = ref.up_from_lidar ? meanRoadHeight(truth) : fallback_height_m;
+  ref.R_VtoC = vcsToCamera(ref.forward_C, ref.up_C);
+  ref.eligible_pairs =
+      eligiblePairs(truth, limits.min_speed_m_s, limits.max_yaw_rate_rad_s, limits.max_accel_m_s2);
+  return ref;
+}
+
+std::string realDriveConfig(const RealDriveReference& ref, const std::string& method,
+                            const std::string& extra) {
+  constexpr double kOff_deg = 2.0, kHeightFactor = 1.1;
+  const MountingAngles a = mountingFromRotation(ref.R_VtoC);
+  char mounting[160];
+  std::snprintf(mounting, sizeof mounting,
+                "mounting: {yaw_deg: %.4f, pitch_deg: %.4f, roll_deg: %.4f, height_m: %.4f}\n",
+                a.yaw_deg + kOff_deg, a.pitch_deg + kOff_deg, a.roll_deg + kOff_deg,
+                ref.height_m * kHeightFactor);
+  // Today's replay needs the camera source, no vehicle source and the road ROI of KITTI's
+  // narrow-angle camera (road visible from ~6 m) spelled out.
+  return "camera: {name: kitti, source: \"sim:front\", fps: 10}\n" + std::string(mounting) +
+         "vehicle: {source: none}\n"
+         "estimator: {method: " +
+         method +
+         ", road_roi_min_m: 5, road_roi_max_m: 20}\n"
+         "output: {lcm_url: \"memq://\", publish_rate_hz: 4}\n" +
+         extra + "\n";
+}
+
+ReplayScore scoreReplay(const nlohmann::json& r, const RealDriveReference& ref, double t0_s) {
+  ReplayScore s;
+  s.status = r["status"].get<std::string>();
+  Eigen::Matrix3d R;
+  for (int i = 0; i < 9; ++i) R(i / 3, i % 3) = r["R_e"][i / 3][i % 3].get<double>();
+  const Eigen::Vector3d t_c(r["t_c"][0].get<double>(), r["t_c"][1].get<double>(),
+                            r["t_c"][2].get<double>());
+  // t_c = R_e [-1, 0, 0] for forward motion: minus the direction the vehicle moves.
+  s.motion_dir_err_deg = angleDeg(t_c, -ref.forward_C);
+  if (ref.up_from_lidar) s.road_normal_err_deg = angleDeg(R.col(2), ref.up_C);
+  if (r["height_m"].is_number())
+    s.height_err_pct = 100.0 * (r["height_m"].get<double>() / ref.height_m - 1.0);
+  s.rotation_err_deg = rotationAngleDeg(ref.R_VtoC, R);
+  s.pairs_used = r["frame_pairs_used"].get<int64_t>();
+  s.pairs_eligible = ref.eligible_pairs;
+  for (const nlohmann::json& e : r["timeline"]) {
+    if (e["status"].get<std::string>() == "calibrated") {
+      s.first_calibrated_s = e["t"].get<double>() - t0_s;
+      break;
+    }
+  }
+  return s;
+}
+
+bool replayDrive(const std::string& drive_dir, const std::string& config_yaml,
+                 const std::string& scratch_dir, nlohmann::json* result, std::string* why) {
+  ReplayOptions o;
+  o.config = scratch_dir + "/config.yaml";
+  o.kitti = drive_dir;
+  o.output = scratch_dir + "/result.json";
+  o.progress = false;
+  if (!(std::ofstream(o.config) << config_yaml)) {
+    *why = o.config + ": cannot write";
+    return false;
+  }
+  if (const int rc = runReplay(o, why); rc != 0) {
+    *why = "replay of " + drive_dir + " failed (" + std::to_string(rc) + "): " + *why;
+    return false;
+  }
+  std::ifstream in(o.output);
+  *result = nlohmann::json::parse(in, nullptr, false);
+  if (result->is_discarded()) {
+    *why = o.output + ": not JSON";
+    return false;
+  }
+  return true;
+}
+
+}  // namespace vcalib::test
