@@ -6,6 +6,7 @@
 #include <fstream>
 
 #include "daemon/replay.h"
+#include "daemon/replay_result.h"  // tests/daemon: resultRotation
 #include "estimator/mounting.h"
 
 namespace vcalib::test {
@@ -46,8 +47,7 @@ std::string realDriveConfig(const RealDriveReference& ref, const std::string& me
 ReplayScore scoreReplay(const nlohmann::json& r, const RealDriveReference& ref, double t0_s) {
   ReplayScore s;
   s.status = r["status"].get<std::string>();
-  Eigen::Matrix3d R;
-  for (int i = 0; i < 9; ++i) R(i / 3, i % 3) = r["R_e"][i / 3][i % 3].get<double>();
+  const Eigen::Matrix3d R = resultRotation(r);
   const Eigen::Vector3d t_c(r["t_c"][0].get<double>(), r["t_c"][1].get<double>(),
                             r["t_c"][2].get<double>());
   // t_c = R_e [-1, 0, 0] for forward motion: minus the direction the vehicle moves.
