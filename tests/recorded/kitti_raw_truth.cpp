@@ -100,7 +100,7 @@ Eigen::Matrix3d rotY(double a) {
 }
 
 // OXTS field indices (oxts/dataformat.txt, 0-based).
-constexpr int kRoll = 3, kPitch = 4, kVf = 8, kVl = 9, kVu = 10, kAf = 14, kWu = 22;
+constexpr int kRoll = 3, kPitch = 4, kYaw = 5, kVf = 8, kVl = 9, kVu = 10, kAf = 14, kWu = 22;
 constexpr int kOxtsFields = 30;
 
 bool loadOxts(const fs::path& drive, KittiDriveTruth* truth, std::string* why) {
@@ -133,6 +133,7 @@ bool loadOxts(const fs::path& drive, KittiDriveTruth* truth, std::string* why) {
                                      : Eigen::Vector3d::Zero();
     f.yaw_rate_rad_s = v[kWu];
     f.accel_m_s2 = v[kAf];
+    f.heading_rad = v[kYaw];
     truth->frames.push_back(f);
   }
   if (truth->frames.empty()) return fail(why, ts_path + ": no timestamps");

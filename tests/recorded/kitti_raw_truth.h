@@ -24,6 +24,7 @@ struct KittiFrameTruth {
   double speed_m_s = 0;       ///< |(vf, vl, vu)|
   double yaw_rate_rad_s = 0;  ///< wu, positive turning left
   double accel_m_s2 = 0;      ///< af, forward acceleration (earth-levelled, no gravity)
+  double heading_rad = 0;     ///< yaw, 0 = east, counter-clockwise
 };
 
 /// The road plane of one lidar scan, in rectified camera 0 coordinates.

@@ -80,8 +80,9 @@ TEST(KittiRawTruth, MotionDirectionScatterIsSmall) {
 
 // GIVEN the real drives, whose README figures are ~11.7 m/s (0013) and ~9.7 m/s (0001)
 // WHEN speed, yaw rate and acceleration are read per frame
-// THEN the mean speeds match, 0013's mean |yaw rate| is ~1 deg/s, and every pair of 0013 is
-//   eligible at 3 deg/s and 1 m/s^2 while the 0.57 deg/s default keeps about a third
+// THEN the mean speeds match, 0013's mean |yaw rate| is ~1 deg/s, wu and af agree with the
+//   heading's and the speed's rates of change, and every pair of 0013 is eligible at 3 deg/s and
+//   1 m/s^2 while the 0.57 deg/s default keeps about a third
 TEST(KittiRawTruth, SpeedYawRateAndEligibilityMatchTheReadme) {
   VCALIB_REQUIRE_SHARED_DATA();
   const KittiDriveTruth d13 = load(rawDrive("2011_09_26_drive_0013_sync"));
@@ -94,6 +95,17 @@ TEST(KittiRawTruth, SpeedYawRateAndEligibilityMatchTheReadme) {
   EXPECT_NEAR(v13 / d13.frames.size(), 11.7, 0.3);
   EXPECT_NEAR(v01 / d01.frames.size(), 9.7, 0.3);
   EXPECT_NEAR(w13 / d13.frames.size() / kDeg, 1.0, 0.3);
+  // The fields are the ones meant: wu is the heading's rate, af the speed's (central differences).
+  double yaw_rate_err = 0, accel_err = 0;
+  for (size_t k = 1; k + 1 < d13.frames.size(); ++k) {
+    const KittiFrameTruth &a = d13.frames[k - 1], &f = d13.frames[k], &b = d13.frames[k + 1];
+    const double dt_s = b.t_s - a.t_s;
+    yaw_rate_err +=
+        std::abs(std::remainder(b.heading_rad - a.heading_rad, 2 * M_PI) / dt_s - f.yaw_rate_rad_s);
+    accel_err += std::abs((b.speed_m_s - a.speed_m_s) / dt_s - f.accel_m_s2);
+  }
+  EXPECT_LT(yaw_rate_err / (d13.frames.size() - 2) / kDeg, 0.2);  // measured 0.10 deg/s
+  EXPECT_LT(accel_err / (d13.frames.size() - 2), 0.1);  // measured 0.03; mean |af| is 0.31
   const int64_t pairs = static_cast<int64_t>(d13.frames.size()) - 1;
   EXPECT_GE(eligiblePairs(d13, 5.0, 3.0 * kDeg, 1.0), pairs - 5);
   const int64_t strict = eligiblePairs(d13, 5.0, 0.573 * kDeg, 1.0);
