@@ -26,12 +26,13 @@ struct Case {
   std::string name;
   Scenario scenario;
   bool drift = false;  ///< report recalibration after the scenario's mount step
+  double max_yaw_rate_rad_s = 1.0 * M_PI / 180.0;  ///< this program's yaw-rate gate
 };
 
-/// Straight-driving gate of this program (the daemon has the real gates).
+/// Driving gate of this program (the daemon has the real gates).
 struct Gate {
   double min_speed_m_s = 5.0;
-  double max_yaw_rate_rad_s = 1.0 * kDegToRad;
+  double max_yaw_rate_rad_s = 1.0 * kDegToRad;  ///< the case's
   double max_accel_m_s2 = 1.0;
 };
 
@@ -111,7 +112,7 @@ void report(const char* scenario, const char* estimator, const Result& r) {
 }
 
 void run(const Case& c, bool with_baseline, const std::vector<std::string>& trackers,
-         const vcalib::BlockMatchOptions& bm) {
+         const vcalib::BlockMatchOptions& bm, bool with_translation_only) {
   vcalib::sim::DriveSimulator sim(c.scenario);
   if (!sim.valid()) {
     std::printf("| %-14s | scenario invalid |\n", c.name.c_str());
@@ -132,12 +133,18 @@ void run(const Case& c, bool with_baseline, const std::vector<std::string>& trac
     o.measurer.tracker.block_matching = bm;
     runners.push_back({vcalib::makeCalibrator(c.scenario.camera, nominal, o), {}, {}, {}, {}});
     names.push_back(trackers.size() > 1 ? "vcalib-" + t : std::string("vcalib"));
+    if (with_translation_only) {  // paper 003's pure-translation pair model, side by side
+      o.measurer.motion.estimate_rotation = false;
+      runners.push_back({vcalib::makeCalibrator(c.scenario.camera, nominal, o), {}, {}, {}, {}});
+      names.push_back(names.back() + "-transl");
+    }
   }
   if (with_baseline)
     runners.push_back(
         {vcalib::makeOpenCvBaseline(c.scenario.camera, nominal, options), {}, {}, {}, {}});
   if (with_baseline) names.push_back("opencv");
-  const Gate gate;
+  Gate gate;
+  gate.max_yaw_rate_rad_s = c.max_yaw_rate_rad_s;
   const double step_s = c.scenario.mount_step_time_s;
   vcalib::Frame prev = sim.render(0);
   for (int64_t i = 1; i < sim.frameCount(); ++i) {
@@ -228,6 +235,14 @@ std::vector<Case> cases(double seconds) {
   drift.mount_step_time_s = 20.0;
   drift.mount_step_delta = {0.0, 1.0, 0.0};
   out.push_back({"front_640_step", drift, true});
+
+  // --scenario curve_<W>: the front drive in a steady curve of W deg/s (the yaw-rate gate's
+  // measurement, docs/BENCHMARKS.md "Curves"); the gate lets every curve pair through.
+  for (int w = 0; w <= 5; ++w) {
+    Scenario curve = straight(vcalib::sim::frontCameraScenario(640, 480), 12.0);
+    curve.motion = {MotionSegment{seconds, 12, 12, w * kDegToRad}};
+    out.push_back({"curve_" + std::to_string(w), curve, false, 6.0 * kDegToRad});
+  }
   return out;
 }
 
@@ -237,6 +252,7 @@ int main(int argc, char** argv) {
   double seconds = 30.0;
   std::string only;
   bool baseline = true;
+  bool translation_only = false;  // --with-translation-only: also the paper-003 pair model
   std::vector<std::string> trackers = {"klt"};  // --tracker: the epipolar stage's tracker
   vcalib::BlockMatchOptions bm;                 // --bm-refine N, --bm-wide-radius N (bm only)
   for (int i = 1; i < argc; ++i) {
@@ -244,6 +260,8 @@ int main(int argc, char** argv) {
       seconds = std::atof(argv[++i]);
     } else if (!std::strcmp(argv[i], "--scenario") && i + 1 < argc) {
       only = argv[++i];
+    } else if (!std::strcmp(argv[i], "--with-translation-only")) {
+      translation_only = true;
     } else if (!std::strcmp(argv[i], "--no-baseline")) {
       baseline = false;
     } else if (!std::strcmp(argv[i], "--bm-refine") && i + 1 < argc) {
@@ -263,8 +281,8 @@ int main(int argc, char** argv) {
     } else {
       std::fprintf(stderr,
                    "usage: %s [--seconds S] [--scenario front_640|left_640|rear_640|"
-                   "front_720_mix|front_640_step] [--no-baseline] [--tracker klt|bm|both] "
-                   "[--bm-refine N] [--bm-wide-radius N]\n",
+                   "front_720_mix|front_640_step|curve_0..curve_5|curves] [--no-baseline] [--with-translation-only] "
+                   "[--tracker klt|bm|both] [--bm-refine N] [--bm-wide-radius N]\n",
                    argv[0]);
       return 2;
     }
@@ -294,6 +312,8 @@ int main(int argc, char** argv) {
               "ms/pair", "pairs", "final status");
   std::printf("|%s|\n", std::string(114, '-').c_str());
   for (const Case& c : cases(seconds))
-    if (only.empty() || only == c.name) run(c, baseline, trackers, bm);
+    const bool curve = c.name.rfind("curve_", 0) == 0;  // only when asked for: "curves" or one
+    if ((only.empty() && !curve) || only == c.name || (curve && only == "curves"))
+      run(c, baseline, trackers, bm, translation_only);
   return 0;
 }

@@ -100,6 +100,8 @@ PairMeasurement PairMeasurer::Impl::measure(const Frame& prev, const Frame& cur,
   if (diag) *diag = PairDiagnostics{};
   out.t0_ns = prev.t_ns;
   out.t1_ns = cur.t_ns;
+  if (motion.speed_known && motion.speed_m_s > 0.5)
+    out.curvature_1_m = motion.yaw_rate_rad_s / motion.speed_m_s;
   for (const Frame* f : {&prev, &cur})
     if (f->gray.empty() || f->gray.type() != CV_8UC1 || f->gray.cols != cam.width ||
         f->gray.rows != cam.height)

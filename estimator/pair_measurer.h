@@ -31,6 +31,8 @@ struct PairMeasurement {
   std::optional<Eigen::Vector3d> omega_c;
   /// The same as body rates about VCS x, y, z (roll, pitch, yaw rate), rad/s, through the prior.
   Eigen::Vector3d rate_v_rad_s = Eigen::Vector3d::Zero();
+  /// Path curvature yaw rate / speed from the vehicle data, 1/m (empty without a speed).
+  std::optional<double> curvature_1_m;
   int epipolar_inliers = 0;
   int epipolar_tracks = 0;
   Eigen::Matrix3d R_VtoC = Eigen::Matrix3d::Identity();  ///< measured R_e
