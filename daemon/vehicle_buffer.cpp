@@ -44,8 +44,18 @@ int64_t VehicleBuffer::newestNs() const {
   return t;
 }
 
+bool VehicleBuffer::covers(int64_t t_ns) const {
+  return !speed_.empty() && speed_.back().t_ns >= t_ns && !yaw_rate_.empty() &&
+         yaw_rate_.back().t_ns >= t_ns;
+}
+
 bool VehicleBuffer::valueAt(const Series& s, int64_t t_ns, double* value) const {
-  if (s.empty() || t_ns < s.front().t_ns) return false;
+  if (s.empty()) return false;
+  if (t_ns < s.front().t_ns) {
+    if (s.front().t_ns - t_ns > options_.max_extrapolation_ns) return false;
+    *value = s.front().value;
+    return true;
+  }
   if (t_ns >= s.back().t_ns) {
     if (t_ns - s.back().t_ns > options_.max_extrapolation_ns) return false;
     *value = s.back().value;
@@ -67,9 +77,9 @@ bool VehicleBuffer::integrate(const Series& s, int64_t t0_ns, int64_t t1_ns, dou
   // Knots: t0, every sample strictly inside (t0, t1), t1; piecewise linear between them.
   auto first_inside = std::upper_bound(s.begin(), s.end(), t0_ns,
                                        [](int64_t t, const Point& p) { return t < p.t_ns; });
-  // The gap: from the last sample at or before t0 to the first sample after t1 (or to t1 when
-  // the newest value is held).
-  int64_t prev_t = (first_inside - 1)->t_ns;
+  // The gap: from the last sample at or before t0 (t0 when the oldest value is held before it) to
+  // the first sample after t1 (or to t1 when the newest value is held).
+  int64_t prev_t = first_inside == s.begin() ? t0_ns : (first_inside - 1)->t_ns;
   int64_t gap = 0;
   double sum = 0.0;
   int64_t knot_t = t0_ns;

@@ -12,7 +12,8 @@ namespace vcalib {
 /// How the buffer interpolates and how long it keeps samples.
 struct VehicleBufferOptions {
   int64_t retention_ns = 10'000'000'000;       ///< samples older than newest - this are dropped
-  int64_t max_extrapolation_ns = 100'000'000;  ///< hold the newest value this long past it
+  int64_t max_extrapolation_ns = 100'000'000;  ///< hold the newest (oldest) value this long past
+                                               ///< (before) it
   int64_t accel_window_ns = 500'000'000;       ///< speed difference window for acceleration
 
   bool isValid(std::string* why) const;
@@ -39,10 +40,14 @@ class VehicleBuffer {
   /// Adds a sample. Samples older than the newest of their signal are dropped and counted.
   void push(const VehicleSample& sample);
   /// Motion over [t0_ns, t1_ns] (t0 < t1): linear interpolation between samples, trapezoid
-  /// integration, the newest value held for at most max_extrapolation_ns.
+  /// integration, the newest value held for at most max_extrapolation_ns past it (the oldest as
+  /// long before it: a drive's first frame may precede its first sample by a few ms).
   IntervalMotion motion(int64_t t0_ns, int64_t t1_ns) const;
   /// Time of the newest sample of any signal; -1 when empty.
   int64_t newestNs() const;
+  /// Speed and yaw rate both have a sample at or after t_ns (an interval ending there is covered
+  /// without holding a value).
+  bool covers(int64_t t_ns) const;
   /// Samples dropped because they arrived out of order.
   int64_t outOfOrder() const { return out_of_order_; }
 

@@ -56,7 +56,28 @@ TEST(VehicleBuffer, HoldsTheNewestValueOnlyWithinTheExtrapolationLimit) {
   EXPECT_EQ(m.speed_gap_ns, 40 * kMs);  // 200 ms -> 240 ms held
   m = buf.motion(190 * kMs, 260 * kMs);
   EXPECT_FALSE(m.speed_known);
-  EXPECT_FALSE(buf.motion(-10 * kMs, 10 * kMs).speed_known);  // before the first sample
+  // Before the first sample: its value held back as far.
+  m = buf.motion(-10 * kMs, 10 * kMs);
+  ASSERT_TRUE(m.speed_known);
+  EXPECT_NEAR(m.distance_m, 12.0 * 0.02, 1e-12);
+  EXPECT_EQ(m.speed_gap_ns, 20 * kMs);  // -10 ms held -> 0 ms, then 0 -> 20 ms
+  EXPECT_FALSE(buf.motion(-51 * kMs, 10 * kMs).speed_known);
+}
+
+// GIVEN speed samples up to 200 ms and yaw-rate samples up to 180 ms
+// WHEN asked whether an interval ending at 170, 180 or 190 ms is covered without holding
+// THEN only up to the older of the two newest samples
+TEST(VehicleBuffer, CoversUpToTheOlderNewestSignal) {
+  VehicleBuffer buf;
+  EXPECT_FALSE(buf.covers(0));
+  for (int i = 0; i <= 10; ++i) {
+    VehicleSample s = sample(i * 20 * kMs, 8.0, 0.0);
+    s.has_yaw_rate = i <= 9;
+    buf.push(s);
+  }
+  EXPECT_TRUE(buf.covers(170 * kMs));
+  EXPECT_TRUE(buf.covers(180 * kMs));
+  EXPECT_FALSE(buf.covers(190 * kMs));
 }
 
 TEST(VehicleBuffer, ReportsTheLargestGapAndDropsOutOfOrderSamples) {
