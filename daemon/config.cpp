@@ -9,6 +9,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "daemon/pipeline.h"
 #include "drivers/output/lcm_publisher.h"
 #include "drivers/sim/sim_can.h"
 
@@ -290,6 +291,11 @@ void parseVehicle(Ctx* ctx, Map m, VehicleConfig* v) {
         "must be 1 or -1");
   m.number("yaw_rate_scale", &v->signals.yaw_rate_scale);
   m.integer("stale_timeout_ms", &v->signals.stale_timeout_ms);
+  double offset_ms = static_cast<double>(v->time_offset_ns) * 1e-6;
+  m.number("time_offset_ms", &offset_ms);
+  if (check(ctx, m, "time_offset_ms", std::abs(offset_ms) * 1e6 <= kMaxVehicleTimeOffsetNs,
+            "must be in [-1000, 1000]"))
+    v->time_offset_ns = std::llround(offset_ms * 1e6);
   if (v->source == VehicleConfig::Source::kCan && ctx->ok()) {
     check(ctx, m, "dbc", !v->dbc_path.empty(), "required for a can: source");
     check(ctx, m, "speed_signals", !v->signals.speed_signals.empty(),
@@ -363,6 +369,11 @@ void parseAll(Ctx* ctx, const YAML::Node& root, DaemonConfig* c) {
     m.number("max_vehicle_gap_ms", &gap_ms);
     check(ctx, m, "max_vehicle_gap_ms", gap_ms > 0.0 && gap_ms <= 10000.0, "must be in (0, 10000]");
     c->gating.max_vehicle_gap_ns = static_cast<int64_t>(gap_ms * 1e6);
+    double wait_ms = static_cast<double>(c->gating.max_vehicle_wait_ns) * 1e-6;
+    m.number("max_vehicle_wait_ms", &wait_ms);
+    if (check(ctx, m, "max_vehicle_wait_ms", wait_ms >= 0.0 && wait_ms <= 1000.0,
+              "must be in [0, 1000]"))
+      c->gating.max_vehicle_wait_ns = std::llround(wait_ms * 1e6);
     m.finish();
   }
   {

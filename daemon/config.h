@@ -44,6 +44,7 @@ struct VehicleConfig {
   std::string interface;         ///< SocketCAN interface (can:)
   std::string dbc_path;          ///< DBC file (can:)
   VehicleSignalConfig signals;   ///< DBC signal mapping (defaults to the simulated car for sim:)
+  int64_t time_offset_ns = 0;    ///< t_can = t_frame + offset for the same instant (time_offset_ms)
 };
 
 /// `output:` — LCM.

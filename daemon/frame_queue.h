@@ -36,14 +36,25 @@ class BoundedQueue {
     return !dropped;
   }
 
-  /// Waits up to timeout for an item. False on timeout or when closed and empty.
+  /// Waits up to timeout for an item. False on timeout, on wake() or when closed and empty.
   bool pop(T* item, std::chrono::milliseconds timeout) {
     std::unique_lock<std::mutex> lock(mutex_);
-    if (!cv_.wait_for(lock, timeout, [this] { return !items_.empty() || closed_; })) return false;
-    if (items_.empty()) return false;
+    const bool ready =
+        cv_.wait_for(lock, timeout, [this] { return !items_.empty() || closed_ || woken_; });
+    woken_ = false;
+    if (!ready || items_.empty()) return false;
     *item = std::move(items_.front());
     items_.pop_front();
     return true;
+  }
+
+  /// Ends the current (or the next) pop() early, without an item: other input arrived.
+  void wake() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      woken_ = true;
+    }
+    cv_.notify_all();
   }
 
   /// Wakes every waiter; later pushes are ignored, remaining items can still be popped.
@@ -75,6 +86,7 @@ class BoundedQueue {
   std::condition_variable cv_;
   std::deque<T> items_;
   bool closed_ = false;
+  bool woken_ = false;
   int64_t dropped_ = 0;
 };
 

@@ -17,6 +17,8 @@ bool GateOptions::isValid(std::string* why) const {
   if (!(max_accel_m_s2 > 0.0 && std::isfinite(max_accel_m_s2)))
     return fail("gating.max_accel_m_s2: must be > 0");
   if (max_vehicle_gap_ns <= 0) return fail("gating.max_vehicle_gap_ms: must be > 0");
+  if (max_vehicle_wait_ns < 0 || max_vehicle_wait_ns > 1'000'000'000)
+    return fail("gating.max_vehicle_wait_ms: must be in [0, 1000]");
   return true;
 }
 

@@ -1,6 +1,7 @@
 // Pipeline: the single-threaded core of vcalibd and replay (pairing, gating, estimator, drift).
 #include "daemon/pipeline.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <ctime>
@@ -14,6 +15,11 @@ bool PipelineOptions::isValid(std::string* why) const {
     if (why) *why = "pipeline: camera name is empty";
     return false;
   }
+  if (vehicle_time_offset_ns < -kMaxVehicleTimeOffsetNs ||
+      vehicle_time_offset_ns > kMaxVehicleTimeOffsetNs) {
+    if (why) *why = "vehicle.time_offset_ms: must be in [-1000, 1000]";
+    return false;
+  }
   return gating.isValid(why) && vehicle_buffer.isValid(why) && drift.isValid(why);
 }
 
@@ -24,15 +30,45 @@ Pipeline::Pipeline(std::unique_ptr<PairCalibrator> calibrator, const PipelineOpt
       drift_(options.drift, options.drift_reference) {}
 
 void Pipeline::addVehicleSample(const VehicleSample& sample) {
-  vehicle_.push(sample);
+  VehicleSample s = sample;
+  s.t_ns = frameClockNs(sample.t_ns);
+  vehicle_.push(s);
+  advanceClock(s.t_ns);
 }
 
-const FrameResult& Pipeline::addFrame(const Frame& frame) {
-  result_ = FrameResult{};
+void Pipeline::addFrame(const Frame& frame) {
   ++counters_.frames;
+  pending_.push_back(frame);
+  advanceClock(frame.t_ns);
+}
+
+void Pipeline::advanceClock(int64_t now_ns) {
+  now_ns_ = std::max(now_ns_, now_ns);
+}
+
+bool Pipeline::frontReady() const {
+  const Frame& f = pending_.front();
+  if (!prev_ || !options_.gating.require_vehicle || ended_ || pending_.size() > kMaxPendingFrames ||
+      vehicle_.covers(f.t_ns))
+    return true;
+  // now_ns_ >= f.t_ns (addFrame advanced the clock): the unsigned difference is exact.
+  return static_cast<uint64_t>(now_ns_) - static_cast<uint64_t>(f.t_ns) >=
+         static_cast<uint64_t>(options_.gating.max_vehicle_wait_ns);
+}
+
+const FrameResult* Pipeline::nextResult() {
+  if (pending_.empty() || !frontReady()) return nullptr;
+  judge(pending_.front());
+  pending_.pop_front();
+  return &result_;
+}
+
+void Pipeline::judge(const Frame& frame) {
+  result_ = FrameResult{};
+  result_.frame = frame;
   if (!prev_) {
     prev_ = frame;
-    return result_;
+    return;
   }
   result_.paired = true;
   ++counters_.frame_pairs;
@@ -56,7 +92,6 @@ const FrameResult& Pipeline::addFrame(const Frame& frame) {
     result_.drift_level_changed = drift_.update(c);
   }
   prev_ = frame;
-  return result_;
 }
 
 std::map<std::string, int64_t> Pipeline::gateRejections() const {

@@ -213,9 +213,41 @@ bool replayImpl(const ReplayOptions& a, Failure* failure) {
   const int64_t publish_period_ns = static_cast<int64_t>(1e9 / config.output.publish_rate_hz);
   int64_t next_publish_ns = -1;
   size_t next_sample = 0;
-  int64_t prev_frame_t = 0;
+  int64_t judged = 0;  // results so far: one per frame, in order, so the frame's index
   int viz_count = 0;
   const auto wall0 = std::chrono::steady_clock::now();
+  // Publishes what the pipeline judged, on the recording's clock (the time of each judged frame).
+  auto drain = [&] {
+    while (const FrameResult* r = pipeline->nextResult()) {
+      const Frame& frame = r->frame;
+      const Calibration& cal = pipeline->calibration();
+      if (next_publish_ns < 0) next_publish_ns = frame.t_ns;
+      if (r->status_changed || r->drift_level_changed || frame.t_ns >= next_publish_ns) {
+        timeline.push_back(timelineEntry(cal, static_cast<double>(frame.t_ns) * 1e-9));
+        if (lcm) lcm->publishExtrinsics(toExtrinsicsMessage(cal, pipeline->extras()));
+        if (frame.t_ns >= next_publish_ns) next_publish_ns += publish_period_ns;
+        if (next_publish_ns <= frame.t_ns) next_publish_ns = frame.t_ns + publish_period_ns;
+      }
+      if (!a.viz_dir.empty() && r->fed && (r->status_changed || viz_count % 30 == 0)) {
+        char name[64];
+        std::snprintf(name, sizeof name, "/pair_%06lld.png", static_cast<long long>(judged));
+        cv::imwrite(a.viz_dir + name, drawPairViz(frame, r->diag, cal, camera));
+      }
+      if (r->fed) ++viz_count;
+      ++judged;
+      const double wall =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+      progress.update(judged, wall > 0 ? static_cast<double>(judged) / wall : 0.0,
+                      toString(cal.status));
+    }
+  };
+  // Each event in time order, then whatever it made ready: a frame waits for the vehicle sample
+  // after it (gating.max_vehicle_wait_ms on this clock).
+  auto addSample = [&](const VehicleSample& s) {
+    pipeline->addVehicleSample(s);
+    drain();
+  };
+  int64_t prev_frame_t = 0;
   for (int64_t i = 0;; ++i) {
     Frame frame;
     if (sim) {
@@ -224,8 +256,7 @@ bool replayImpl(const ReplayOptions& a, Failure* failure) {
       if (sim_vehicle) {
         // Vehicle data up to this frame (and 1 s before the first, as a car on the move has).
         const int64_t t0 = i == 0 ? frame.t_ns - 1'000'000'000 : prev_frame_t;
-        for (const VehicleSample& s : sim->vehicleSamples(t0, frame.t_ns + 1))
-          pipeline->addVehicleSample(s);
+        for (const VehicleSample& s : sim->vehicleSamples(t0, frame.t_ns + 1)) addSample(s);
       }
     } else {
       const int rc = source->read(&frame, 1000);
@@ -233,29 +264,18 @@ bool replayImpl(const ReplayOptions& a, Failure* failure) {
       if (rc == -EAGAIN) continue;
       if (rc != 0) FAIL_WITH(74, "frame " + std::to_string(i) + ": read failed");
     }
-    for (; next_sample < vehicle.size() && vehicle[next_sample].t_ns <= frame.t_ns; ++next_sample)
-      pipeline->addVehicleSample(vehicle[next_sample]);
+    for (; next_sample < vehicle.size() &&
+           pipeline->frameClockNs(vehicle[next_sample].t_ns) <= frame.t_ns;
+         ++next_sample)
+      addSample(vehicle[next_sample]);
     prev_frame_t = frame.t_ns;
-    const FrameResult& r = pipeline->addFrame(frame);
-    const Calibration& cal = pipeline->calibration();
-    if (next_publish_ns < 0) next_publish_ns = frame.t_ns;
-    if (r.status_changed || r.drift_level_changed || frame.t_ns >= next_publish_ns) {
-      timeline.push_back(timelineEntry(cal, static_cast<double>(frame.t_ns) * 1e-9));
-      if (lcm) lcm->publishExtrinsics(toExtrinsicsMessage(cal, pipeline->extras()));
-      if (frame.t_ns >= next_publish_ns) next_publish_ns += publish_period_ns;
-      if (next_publish_ns <= frame.t_ns) next_publish_ns = frame.t_ns + publish_period_ns;
-    }
-    if (!a.viz_dir.empty() && r.fed && (r.status_changed || viz_count % 30 == 0)) {
-      char name[64];
-      std::snprintf(name, sizeof name, "/pair_%06lld.png", static_cast<long long>(i));
-      cv::imwrite(a.viz_dir + name, drawPairViz(frame, r.diag, cal, camera));
-    }
-    if (r.fed) ++viz_count;
-    const double wall =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-    progress.update(i + 1, wall > 0 ? static_cast<double>(i + 1) / wall : 0.0,
-                    toString(cal.status));
+    pipeline->addFrame(frame);
+    drain();
   }
+  // The samples after the last frame, then the end: no frame is left unjudged.
+  for (; next_sample < vehicle.size(); ++next_sample) addSample(vehicle[next_sample]);
+  pipeline->endOfStream();
+  drain();
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   const Calibration& cal = pipeline->calibration();

@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <deque>
 #include <mutex>
 #include <optional>
 #include <thread>
@@ -118,6 +119,7 @@ class Daemon {
   std::atomic<int64_t> can_frames_{0}, can_errors_{0}, newest_sample_mono_ns_{-1};
   std::vector<double> latency_ms_;         ///< frame timestamp -> publish, every fed frame
   std::vector<double> latency_newest_ms_;  ///< same for the newest fed frame of each publish
+  std::vector<double> judge_latency_ms_;   ///< frame into the pipeline -> its pair judged
   // The pipeline's outputs after the newest processed frame. The main thread publishes and saves
   // from it, so it never waits for an estimator step (which holds pipeline_mutex_ and can take
   // longer than the one second a stop has on a slow CPU).
@@ -271,18 +273,24 @@ void Daemon::captureThread() {
       Frame f = prerendered_.empty() ? sim_->render(i) : std::move(prerendered_[i]);
       render_cpu_s_ = render_cpu_s_ + (cpuSeconds(CLOCK_THREAD_CPUTIME_ID) - cpu0);
       if (i == 0) sim_clock_offset_ns_ = start - f.t_ns;  // frame i is due at start + i period
+      const auto sleepUntil = [](int64_t due_mono_ns) {
+        const int64_t wait = due_mono_ns - monotonicNs();
+        if (wait > 0) std::this_thread::sleep_for(std::chrono::nanoseconds(wait));
+      };
       if (config_.vehicle.source == VehicleConfig::Source::kSim) {
         const int64_t t0 = i == 0 ? f.t_ns - 1'000'000'000 : prev_t;
-        for (const VehicleSample& s : sim_->vehicleSamples(t0, f.t_ns + 1)) inbox_.push(s);
+        for (const VehicleSample& s : sim_->vehicleSamples(t0, f.t_ns + 1)) {
+          if (config_.camera.sim_realtime) sleepUntil(s.t_ns + sim_clock_offset_ns_);  // as CAN
+          inbox_.push(s);
+          queue_.wake();
+          newest_sample_mono_ns_ = monotonicNs();
+        }
         can_frames_ = static_cast<int64_t>(sim_->decoderStats().frames);
         can_errors_ = static_cast<int64_t>(sim_->decoderStats().decode_errors);
-        newest_sample_mono_ns_ = monotonicNs();
       }
       prev_t = f.t_ns;
       if (config_.camera.sim_realtime) {
-        const int64_t due = start + i * period;
-        const int64_t wait = due - monotonicNs();
-        if (wait > 0) std::this_thread::sleep_for(std::chrono::nanoseconds(wait));
+        sleepUntil(start + i * period);
       } else {
         // As fast as possible, but never drop: wait while processing is behind.
         while (queue_.size() >= 2 && !stop_)
@@ -318,6 +326,7 @@ void Daemon::canThread() {
       ++can_frames_;
       if (auto s = decoder_.decode(f)) {
         inbox_.push(*s);
+        queue_.wake();  // a frame may be waiting for it
         newest_sample_mono_ns_ = monotonicNs();
       }
       can_errors_ = static_cast<int64_t>(decoder_.stats().decode_errors);
@@ -329,28 +338,56 @@ void Daemon::canThread() {
 }
 
 void Daemon::processingThread() {
+  // Per frame in the pipeline, oldest first (its results come one per frame, in order): when it
+  // was due on CLOCK_MONOTONIC and when it entered the pipeline.
+  struct Arrival {
+    int64_t frame_mono_ns;
+    int64_t added_mono_ns;
+  };
+  std::deque<Arrival> arrivals;
+  auto drain = [&] {
+    while (const FrameResult* r = pipeline_->nextResult()) {
+      const Arrival a = arrivals.front();
+      arrivals.pop_front();
+      if (r->paired)
+        judge_latency_ms_.push_back(static_cast<double>(monotonicNs() - a.added_mono_ns) * 1e-6);
+      if (r->fed) {
+        std::lock_guard<std::mutex> snap(snapshot_mutex_);
+        fed_frame_mono_ns_.push_back(a.frame_mono_ns);
+      }
+      if (r->status_changed || r->drift_level_changed) status_changed_ = true;
+      takeSnapshot();
+    }
+  };
   Frame f;
   while (!stop_) {  // on a signal, queued frames are dropped: shutdown within one second
     hb_processing_.beat();
-    if (!queue_.pop(&f, std::chrono::milliseconds(100))) {
-      if (queue_.closed() && queue_.size() == 0) break;
-      continue;
-    }
-    // The frame's timestamp on CLOCK_MONOTONIC: V4L2 timestamps are; a paced simulator frame is
-    // due at its drive time plus the start offset; an unpaced one counts from its arrival here.
-    const int64_t frame_mono_ns = camera_source_                ? f.t_ns
-                                  : config_.camera.sim_realtime ? f.t_ns + sim_clock_offset_ns_
-                                                                : monotonicNs();
+    const bool got = queue_.pop(&f, std::chrono::milliseconds(100));  // false: also a sample came
+    if (!got && queue_.closed() && queue_.size() == 0) break;
     std::lock_guard<std::mutex> lock(pipeline_mutex_);
     for (const VehicleSample& s : inbox_.take()) pipeline_->addVehicleSample(s);
-    const FrameResult& r = pipeline_->addFrame(f);
-    if (r.fed) {
-      std::lock_guard<std::mutex> snap(snapshot_mutex_);
-      fed_frame_mono_ns_.push_back(frame_mono_ns);
+    const int64_t now = monotonicNs();
+    if (got) {
+      // The frame's timestamp on CLOCK_MONOTONIC: V4L2 timestamps are; a paced simulator frame
+      // is due at its drive time plus the start offset; an unpaced one counts from its arrival.
+      const int64_t frame_mono_ns = camera_source_                ? f.t_ns
+                                    : config_.camera.sim_realtime ? f.t_ns + sim_clock_offset_ns_
+                                                                  : now;
+      arrivals.push_back({frame_mono_ns, now});
+      pipeline_->addFrame(f);
     }
-    if (r.status_changed || r.drift_level_changed) status_changed_ = true;
-    takeSnapshot();
+    // The frame clock advances with the monotonic one (an unpaced simulator has only its events).
+    if (camera_source_)
+      pipeline_->advanceClock(now);
+    else if (config_.camera.sim_realtime)
+      pipeline_->advanceClock(now - sim_clock_offset_ns_);
+    drain();
   }
+  // End of the stream: the frames still waiting for vehicle data are judged, not lost.
+  std::lock_guard<std::mutex> lock(pipeline_mutex_);
+  for (const VehicleSample& s : inbox_.take()) pipeline_->addVehicleSample(s);
+  pipeline_->endOfStream();
+  drain();
   processing_done_ = true;
 }
 
@@ -604,16 +641,19 @@ int Daemon::run() {
   };
   const double wall_s = static_cast<double>(monotonicNs() - t_start) * 1e-9;
   const double cpu_s = cpuSeconds(CLOCK_PROCESS_CPUTIME_ID) - cpu_start_s;
-  VCALIB_LOG_NOTICE(kLog,
-                    "run: %.1f s wall, CPU %.1f s (%.0f%% of one core; simulator rendering %.1f s "
-                    "of it), peak RSS %ld MiB, frame timestamp -> LCM publish latency: every fed "
-                    "frame median %.0f p95 %.0f ms (%zu), newest per publish median %.0f p95 "
-                    "%.0f ms, queue drops %lld; stopped in %.0f ms (camera close %.0f ms)",
-                    wall_s, cpu_s, 100.0 * cpu_s / std::max(wall_s, 1e-9), render_cpu_s_.load(),
-                    ru.ru_maxrss / 1024, quantile(latency_ms_, 0.5), quantile(latency_ms_, 0.95),
-                    latency_ms_.size(), quantile(latency_newest_ms_, 0.5),
-                    quantile(latency_newest_ms_, 0.95), static_cast<long long>(queue_.dropped()),
-                    static_cast<double>(monotonicNs() - stop_ns) * 1e-6, camera_close_ms);
+  VCALIB_LOG_NOTICE(
+      kLog,
+      "run: %.1f s wall, CPU %.1f s (%.0f%% of one core; simulator rendering %.1f s "
+      "of it), peak RSS %ld MiB, frame timestamp -> LCM publish latency: every fed "
+      "frame median %.0f p95 %.0f ms (%zu), newest per publish median %.0f p95 "
+      "%.0f ms, frame into the pipeline -> pair judged median %.1f p95 %.1f ms (%zu), "
+      "queue drops %lld; stopped in %.0f ms (camera close %.0f ms)",
+      wall_s, cpu_s, 100.0 * cpu_s / std::max(wall_s, 1e-9), render_cpu_s_.load(),
+      ru.ru_maxrss / 1024, quantile(latency_ms_, 0.5), quantile(latency_ms_, 0.95),
+      latency_ms_.size(), quantile(latency_newest_ms_, 0.5), quantile(latency_newest_ms_, 0.95),
+      quantile(judge_latency_ms_, 0.5), quantile(judge_latency_ms_, 0.95), judge_latency_ms_.size(),
+      static_cast<long long>(queue_.dropped()), static_cast<double>(monotonicNs() - stop_ns) * 1e-6,
+      camera_close_ms);
   if (options_.print_progress) printFinal();
   if (options_.exit_at_once) {
     // Under a slow or loaded CPU the teardown (tens of MB freed piecewise, each unmap a TLB

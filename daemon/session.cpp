@@ -43,6 +43,7 @@ std::unique_ptr<Pipeline> makePipeline(const DaemonConfig& config, const CameraM
   o.method = config.method;
   o.nominal = config.nominal;
   o.gating = config.gating;
+  o.vehicle_time_offset_ns = config.vehicle.time_offset_ns;
   o.drift = config.drift;
   o.drift_reference = config.drift_reference;
   if (!o.isValid(&reason)) {

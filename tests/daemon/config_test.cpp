@@ -45,6 +45,21 @@ TEST(Config, MinimalSimConfigGetsDefaults) {
   EXPECT_TRUE(c.gating.require_vehicle);
 }
 
+// GIVEN no vehicle time offset and no wait configured, then both set
+// WHEN parsed
+// THEN the defaults are 0 ms and 150 ms, and the values are taken (ms to ns, either sign)
+TEST(Config, VehicleTimeOffsetAndWait) {
+  DaemonConfig c = parse(kMinimal);
+  EXPECT_EQ(c.vehicle.time_offset_ns, 0);
+  EXPECT_EQ(c.gating.max_vehicle_wait_ns, 150'000'000);
+  c = parse(std::string(kMinimal) +
+            "vehicle: {time_offset_ms: -12.5}\ngating: {max_vehicle_wait_ms: 0}\n");
+  EXPECT_EQ(c.vehicle.time_offset_ns, -12'500'000);
+  EXPECT_EQ(c.gating.max_vehicle_wait_ns, 0);
+  c = parse(std::string(kMinimal) + "vehicle: {time_offset_ms: 1000}\n");
+  EXPECT_EQ(c.vehicle.time_offset_ns, 1'000'000'000);
+}
+
 // The drift window of the estimator: defaults, and set for a slow processor (fewer measurements/s).
 TEST(Config, EstimatorDriftWindow) {
   const DaemonConfig d = parse(kMinimal);
@@ -161,6 +176,11 @@ TEST(Config, EveryValueIsChecked) {
       {"gating: {max_yaw_rate_deg_s: abc}", "gating.max_yaw_rate_deg_s: not a finite number"},
       {"gating: {max_accel_m_s2: 0}", "gating.max_accel_m_s2: must be > 0"},
       {"gating: {max_vehicle_gap_ms: .nan}", "gating.max_vehicle_gap_ms: not a finite number"},
+      {"gating: {max_vehicle_wait_ms: -1}", "gating.max_vehicle_wait_ms: must be in [0, 1000]"},
+      {"gating: {max_vehicle_wait_ms: 1001}", "gating.max_vehicle_wait_ms: must be in [0, 1000]"},
+      {"vehicle: {time_offset_ms: .inf}", "vehicle.time_offset_ms: not a finite number"},
+      {"vehicle: {time_offset_ms: -1000.5}", "vehicle.time_offset_ms: must be in [-1000, 1000]"},
+      {"vehicle: {time_offset_ms: 1e300}", "vehicle.time_offset_ms: must be in [-1000, 1000]"},
       {"estimator: {method: magic}", "estimator.method: unknown method"},
       {"estimator: {min_measurements: 0}", "estimator.min_measurements: must be >= 1"},
       {"estimator: {tracker: sift}", "estimator.tracker: unknown tracker"},

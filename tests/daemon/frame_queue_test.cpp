@@ -1,6 +1,7 @@
 // Tests of the drop-oldest bounded queue.
 #include "daemon/frame_queue.h"
 
+#include <chrono>
 #include <thread>
 
 #include <gtest/gtest.h>
@@ -46,6 +47,27 @@ TEST(FrameQueue, CloseWakesAWaitingConsumer) {
   t.join();
   EXPECT_TRUE(q.closed());
   EXPECT_FALSE(q.push(1));
+}
+
+// GIVEN a consumer waiting on an empty queue
+// WHEN another thread wakes it (a vehicle sample arrived)
+// THEN pop() returns early without an item, once: the next pop() waits again
+TEST(FrameQueue, WakeEndsAWaitWithoutAnItem) {
+  BoundedQueue<int> q(2);
+  std::thread t([&q] {
+    std::this_thread::sleep_for(milliseconds(20));
+    q.wake();
+  });
+  int v = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_FALSE(q.pop(&v, milliseconds(5000)));
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, milliseconds(4000));
+  t.join();
+  EXPECT_FALSE(q.closed());
+  EXPECT_FALSE(q.pop(&v, milliseconds(30)));  // timed out: the wake was used up
+  EXPECT_TRUE(q.push(7));
+  EXPECT_TRUE(q.pop(&v, milliseconds(0)));
+  EXPECT_EQ(v, 7);
 }
 
 TEST(FrameQueue, ItemsPushedBeforeCloseCanStillBePopped) {

@@ -13,6 +13,7 @@
 #include "daemon/config.h"
 #include "daemon/replay.h"
 #include "daemon/sim_drive.h"
+#include "drivers/recorded/timestamps.h"
 #include "estimator/mounting.h"
 #include "replay_result.h"
 #include "test_paths.h"
@@ -26,6 +27,14 @@ using test::resultRotation;
 int64_t counter(const nlohmann::json& r, const char* reason) {
   const auto& g = r["gate_rejections"];
   return g.contains(reason) ? g[reason].get<int64_t>() : 0;
+}
+
+// The result's pair identity: frames - 1 pairs, each either used or rejected for one reason.
+void expectOneVerdictPerPair(const nlohmann::json& r) {
+  int64_t rejected = 0;
+  for (const auto& [reason, n] : r["gate_rejections"].items()) rejected += n.get<int64_t>();
+  EXPECT_EQ(r["frame_pairs"].get<int64_t>(), r["frames"].get<int64_t>() - 1);
+  EXPECT_EQ(r["frame_pairs_used"].get<int64_t>() + rejected, r["frame_pairs"].get<int64_t>());
 }
 
 // A camera pose of KITTI poses.txt: rotation (camera axes in the world) and position.
@@ -100,11 +109,12 @@ output: {lcm_url: "memq://", publish_rate_hz: 4}
   }
   EXPECT_NEAR(std::abs(total_rad) * 180.0 / M_PI, 98.0, 2.0);
   // Pair k spans interval k; the reader's samples sit at interval midpoints, so pair k's mean
-  // yaw rate mixes intervals k-1, k, k+1. Pair 0 starts before the first sample (not covered).
+  // yaw rate mixes intervals k-1, k, k+1. Pair 0 starts 50 ms before the first sample, whose
+  // value is held back over that (as the newest is held up to 100 ms past it).
   int64_t expected_turning = 0;
-  for (size_t k = 1; k < yaw_rate.size(); ++k) {
+  for (size_t k = 0; k < yaw_rate.size(); ++k) {
     bool turning = true;
-    for (size_t j = k - 1; j <= std::min(k + 1, yaw_rate.size() - 1); ++j)
+    for (size_t j = k == 0 ? 0 : k - 1; j <= std::min(k + 1, yaw_rate.size() - 1); ++j)
       turning = turning && std::abs(yaw_rate[j]) > max_yaw_rate_rad_s && speed[j] >= 5.0;
     expected_turning += turning;
   }
@@ -123,14 +133,52 @@ output: {lcm_url: "memq://", publish_rate_hz: 4}
   EXPECT_EQ(r["frame_pairs_used"].get<int64_t>(), 0);
   EXPECT_EQ(r["measurements"].get<int64_t>(), 0);
   EXPECT_GE(counter(r, "yaw_rate_too_high"), expected_turning);
-  EXPECT_EQ(counter(r, "vehicle_data_stale"), 1);  // pair 0 only
-  int64_t rejected = 0;
-  for (const auto& [reason, n] : r["gate_rejections"].items()) rejected += n.get<int64_t>();
-  EXPECT_EQ(rejected, 50);
+  EXPECT_EQ(counter(r, "vehicle_data_stale"), 0);
+  expectOneVerdictPerPair(r);
   EXPECT_EQ(r["status"].get<std::string>(), "uncalibrated");
   // No times.txt: 10 Hz, frame 50 at 5.0 s on the recording's clock.
   ASSERT_FALSE(r["timeline"].empty());
   EXPECT_NEAR(r["timeline"].back()["t"].get<double>(), 5.0, 1e-6);
+}
+
+// GIVEN the real KITTI raw drives 0013 and 0001, whose camera and OXTS timestamps (read here)
+//   are within 5 ms of each other frame by frame, OXTS never more than 200 ms apart
+// WHEN each is replayed with --kitti
+// THEN no pair is rejected as vehicle_data_stale (each frame waits for the OXTS sample just after
+//   it) and every pair has exactly one verdict
+TEST(ReplayKitti, RawDrivesHaveNoStaleVehicleData) {
+  VCALIB_REQUIRE_SHARED_DATA();
+  const std::string dir = test::scratchDir();
+  std::ofstream(dir + "/kitti.yaml") << R"(
+camera: {name: kitti, source: "sim:front", fps: 10}
+mounting: {yaw_deg: 0, pitch_deg: 0, roll_deg: 0, height_m: 1.65}
+vehicle: {source: none}
+output: {lcm_url: "memq://", publish_rate_hz: 4}
+)";
+  for (const char* drive : {"2011_09_26_drive_0013_sync", "2011_09_26_drive_0001_sync"}) {
+    SCOPED_TRACE(drive);
+    const std::string kitti = test::sharedDataDir() + "/kitti_raw/2011_09_26/" + drive;
+    std::vector<int64_t> image_t, oxts_t;
+    std::string why;
+    ASSERT_TRUE(recorded::readTimestampFile(kitti + "/image_00/timestamps.txt", &image_t, &why));
+    ASSERT_TRUE(recorded::readTimestampFile(kitti + "/oxts/timestamps.txt", &oxts_t, &why));
+    ASSERT_EQ(image_t.size(), oxts_t.size());
+    for (size_t i = 0; i < image_t.size(); ++i) {
+      ASSERT_LE(std::abs(image_t[i] - oxts_t[i]), 5'000'000) << i;  // the premise
+      if (i > 0) ASSERT_LT(oxts_t[i] - oxts_t[i - 1], 200'000'000) << i;
+    }
+
+    ReplayOptions o;
+    o.config = dir + "/kitti.yaml";
+    o.kitti = kitti;
+    o.output = dir + "/result.json";
+    o.progress = false;
+    ASSERT_EQ(runReplay(o, &why), 0) << why;
+    const nlohmann::json r = readJson(o.output);
+    EXPECT_EQ(r["frames"].get<int64_t>(), static_cast<int64_t>(image_t.size()));
+    EXPECT_EQ(counter(r, "vehicle_data_stale"), 0) << r["gate_rejections"].dump();
+    expectOneVerdictPerPair(r);
+  }
 }
 
 TEST(ReplayKitti, NotAKittiFolderIsAnInputError) {

@@ -82,6 +82,51 @@ TEST(Replay, SimDriveOnDiskMatchesTruthAndIsDeterministic) {
   EXPECT_EQ(a.dump(), b.dump());
 }
 
+// GIVEN a 4 s simulated drive (30 fps) whose motion CSV ends at 2 s (the vehicle data stops)
+// WHEN it is replayed
+// THEN the replay ends, and every pair has exactly one verdict: those ending more than the
+//   extrapolation limit (100 ms) after the last sample, and only those, are vehicle_data_stale
+TEST(Replay, VehicleDataThatStopsHalfwayLeavesNoPairUnjudged) {
+  const std::string dir = test::scratchDir();
+  const std::string config_path = dir + "/cam.yaml";
+  std::ofstream(config_path) << kConfig;
+  DaemonConfig config;
+  std::string why;
+  ASSERT_TRUE(loadConfigFile(config_path, &config, &why)) << why;
+  SimDrive drive(config.camera);
+  int64_t last_sample_ns = 0;
+  {
+    std::ofstream csv(dir + "/motion.csv");
+    csv << "t_ns,speed_m_s,yaw_rate_rad_s\n";
+    for (const VehicleSample& s : drive.simulator().vehicleSamples(0, 2'000'000'001)) {
+      csv << s.t_ns << "," << s.speed_m_s << "," << s.yaw_rate_rad_s << "\n";
+      last_sample_ns = s.t_ns;
+    }
+  }
+  ASSERT_EQ(last_sample_ns, 2'000'000'000);
+  const int64_t extrapolation_ns = VehicleBufferOptions{}.max_extrapolation_ns;
+  int64_t expected_stale = 0;
+  for (int64_t i = 1; i < drive.frameCount(); ++i)
+    expected_stale += drive.render(i).t_ns > last_sample_ns + extrapolation_ns;
+  ASSERT_GT(expected_stale, drive.frameCount() / 3);
+
+  ReplayOptions o;
+  o.config = config_path;  // camera sim: renders the frames; the CSV replaces its vehicle data
+  o.motion_csv = dir + "/motion.csv";
+  o.output = dir + "/result.json";
+  o.progress = false;
+  ASSERT_EQ(runReplay(o, &why), 0) << why;
+  const nlohmann::json r = readJson(o.output);
+  EXPECT_EQ(r["frames"].get<int64_t>(), drive.frameCount());
+  EXPECT_EQ(r["frame_pairs"].get<int64_t>(), drive.frameCount() - 1);
+  int64_t rejected = 0;
+  for (const auto& [reason, n] : r["gate_rejections"].items()) rejected += n.get<int64_t>();
+  EXPECT_EQ(r["frame_pairs_used"].get<int64_t>() + rejected, drive.frameCount() - 1);
+  ASSERT_TRUE(r["gate_rejections"].contains("vehicle_data_stale"));
+  EXPECT_EQ(r["gate_rejections"]["vehicle_data_stale"].get<int64_t>(), expected_stale);
+  EXPECT_GT(r["frame_pairs_used"].get<int64_t>(), 0);
+}
+
 TEST(Replay, ConfigurationErrorIsExitCode78) {
   const std::string dir = test::scratchDir();
   std::ofstream(dir + "/bad.yaml") << "camera: {name: t, source: \"usb:0\"}\n";
