@@ -267,16 +267,16 @@ void Daemon::captureThread() {
     const int64_t period = sim_->framePeriodNs();
     const int64_t start = monotonicNs();
     int64_t prev_t = 0;
+    const auto sleepUntil = [](int64_t due_mono_ns) {
+      const int64_t wait = due_mono_ns - monotonicNs();
+      if (wait > 0) std::this_thread::sleep_for(std::chrono::nanoseconds(wait));
+    };
     for (int64_t i = 0; i < sim_->frameCount() && !stop_; ++i) {
       hb_capture_.beat();
       const double cpu0 = cpuSeconds(CLOCK_THREAD_CPUTIME_ID);
       Frame f = prerendered_.empty() ? sim_->render(i) : std::move(prerendered_[i]);
       render_cpu_s_ = render_cpu_s_ + (cpuSeconds(CLOCK_THREAD_CPUTIME_ID) - cpu0);
       if (i == 0) sim_clock_offset_ns_ = start - f.t_ns;  // frame i is due at start + i period
-      const auto sleepUntil = [](int64_t due_mono_ns) {
-        const int64_t wait = due_mono_ns - monotonicNs();
-        if (wait > 0) std::this_thread::sleep_for(std::chrono::nanoseconds(wait));
-      };
       if (config_.vehicle.source == VehicleConfig::Source::kSim) {
         const int64_t t0 = i == 0 ? f.t_ns - 1'000'000'000 : prev_t;
         for (const VehicleSample& s : sim_->vehicleSamples(t0, f.t_ns + 1)) {
