@@ -442,6 +442,9 @@ void parseAll(Ctx* ctx, const YAML::Node& root, DaemonConfig* c) {
       c->output.extrinsics_channel = defaultChannel("EXTRINSICS", c->camera.name);
     if (c->output.status_channel.empty())
       c->output.status_channel = defaultChannel("STATUS", c->camera.name);
+    m.string("extrinsics_v2_channel", &c->output.extrinsics_v2_channel);
+    if (c->output.extrinsics_v2_channel.empty())
+      c->output.extrinsics_v2_channel = defaultChannel("EXTRINSICS2", c->camera.name);
     m.number("publish_rate_hz", &c->output.publish_rate_hz);
     check(ctx, m, "publish_rate_hz",
           c->output.publish_rate_hz > 0.0 && c->output.publish_rate_hz <= 100.0,

@@ -51,7 +51,8 @@ struct OutputConfig {
   std::string lcm_url = "udpm://239.255.76.67:7667?ttl=0";  ///< also memq://, file://PATH?mode=w
   std::string extrinsics_channel;                           ///< default VCALIB_EXTRINSICS_<CAMERA>
   std::string status_channel;                               ///< default VCALIB_STATUS_<CAMERA>
-  double publish_rate_hz = 4.0;  ///< fixed-rate publishing (plus on every status change)
+  std::string extrinsics_v2_channel;  ///< default VCALIB_EXTRINSICS2_<CAMERA> (extrinsics_v2_t)
+  double publish_rate_hz = 4.0;       ///< fixed-rate publishing (plus on every status change)
 };
 
 /// `state:` — persistence.

@@ -199,9 +199,9 @@ bool replayImpl(const ReplayOptions& a, Failure* failure) {
 
   std::unique_ptr<LcmPublisher> lcm;
   if (!a.lcm_log.empty()) {
-    lcm = std::make_unique<LcmPublisher>("file://" + a.lcm_log + "?mode=w",
-                                         config.output.extrinsics_channel,
-                                         config.output.status_channel);
+    lcm = std::make_unique<LcmPublisher>(
+        "file://" + a.lcm_log + "?mode=w", config.output.extrinsics_channel,
+        config.output.status_channel, config.output.extrinsics_v2_channel);
     if (!lcm->open(&why)) FAIL_WITH(73, why);
   }
   if (!a.viz_dir.empty()) std::filesystem::create_directories(a.viz_dir);
@@ -241,7 +241,11 @@ bool replayImpl(const ReplayOptions& a, Failure* failure) {
     if (next_publish_ns < 0) next_publish_ns = frame.t_ns;
     if (r.status_changed || r.drift_level_changed || frame.t_ns >= next_publish_ns) {
       timeline.push_back(timelineEntry(cal, static_cast<double>(frame.t_ns) * 1e-9));
-      if (lcm) lcm->publishExtrinsics(toExtrinsicsMessage(cal, pipeline->extras()));
+      if (lcm) {
+        const ExtrinsicsExtras extras = pipeline->extras();
+        lcm->publishExtrinsics(toExtrinsicsMessage(cal, extras));
+        lcm->publishExtrinsicsV2(toExtrinsicsV2Message(cal, extras));
+      }
       if (frame.t_ns >= next_publish_ns) next_publish_ns += publish_period_ns;
       if (next_publish_ns <= frame.t_ns) next_publish_ns = frame.t_ns + publish_period_ns;
     }

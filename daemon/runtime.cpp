@@ -184,7 +184,8 @@ int Daemon::setUp() {
     }
   }
   lcm_ = std::make_unique<LcmPublisher>(config_.output.lcm_url, config_.output.extrinsics_channel,
-                                        config_.output.status_channel);
+                                        config_.output.status_channel,
+                                        config_.output.extrinsics_v2_channel);
   if (!lcm_->open(&why)) {
     VCALIB_LOG_ERROR(kLog, "%s", why.c_str());
     return 69;
@@ -414,6 +415,7 @@ void Daemon::publish(int64_t now_ns) {
   }
   last_publish_ns_ = now_ns;
   lcm_->publishExtrinsics(toExtrinsicsMessage(cal, extras));
+  lcm_->publishExtrinsicsV2(toExtrinsicsV2Message(cal, extras));
   h.t_ns = now_ns;
   h.camera = config_.camera.name;
   h.camera_state = sim_ ? (capture_done_ ? SourceState::kEndOfStream : SourceState::kStreaming)

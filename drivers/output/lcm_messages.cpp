@@ -36,6 +36,18 @@ int8_t toMessageStatus(CalibrationStatus status) {
   return extrinsics_t::STATUS_INVALID;
 }
 
+int8_t toMessageObserved(ObservedStatus status) {
+  switch (status) {
+    case ObservedStatus::kUnknown:
+      return extrinsics_v2_t::OBSERVED_UNKNOWN;
+    case ObservedStatus::kObserving:
+      return extrinsics_v2_t::OBSERVED_OBSERVING;
+    case ObservedStatus::kKnown:
+      return extrinsics_v2_t::OBSERVED_KNOWN;
+  }
+  return extrinsics_v2_t::OBSERVED_UNKNOWN;
+}
+
 namespace {
 
 int8_t toMessageDrift(DriftLevel level) {
@@ -56,10 +68,10 @@ int32_t clampToInt32(int64_t v) {
   return static_cast<int32_t>(v);
 }
 
-}  // namespace
-
-extrinsics_t toExtrinsicsMessage(const Calibration& c, const ExtrinsicsExtras& extras) {
-  extrinsics_t m;
+/// The fields extrinsics_t and extrinsics_v2_t share (same names, same meaning).
+template <typename Message>
+void fillExtrinsics(const Calibration& c, const ExtrinsicsExtras& extras, Message* out) {
+  Message& m = *out;
   m.utime = c.t_ns / 1000;
   m.camera = extras.camera;
   m.status = toMessageStatus(c.status);
@@ -102,6 +114,35 @@ extrinsics_t toExtrinsicsMessage(const Calibration& c, const ExtrinsicsExtras& e
     m.rejection_reason.push_back(reason);
     m.rejection_count.push_back(count);
   }
+}
+
+}  // namespace
+
+extrinsics_t toExtrinsicsMessage(const Calibration& c, const ExtrinsicsExtras& extras) {
+  extrinsics_t m;
+  fillExtrinsics(c, extras, &m);
+  return m;
+}
+
+extrinsics_v2_t toExtrinsicsV2Message(const Calibration& c, const ExtrinsicsExtras& extras) {
+  constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  constexpr double kRadToDeg = 180.0 / M_PI;
+  extrinsics_v2_t m;
+  fillExtrinsics(c, extras, &m);
+  const bool lever_known = c.lever_arm.status != ObservedStatus::kUnknown;
+  m.lever_arm_x_m = lever_known ? c.lever_arm.x_m : kNaN;
+  m.lever_arm_std_m = lever_known ? c.lever_arm.std_m : kNaN;
+  m.lever_arm_status = toMessageObserved(c.lever_arm.status);
+  const TimeOffsetEstimate& t = extras.time_offset;
+  const bool offset_known = t.status != ObservedStatus::kUnknown;
+  m.time_offset_ms = offset_known ? t.offset_ms : kNaN;
+  m.time_offset_std_ms = offset_known ? t.std_ms : kNaN;
+  m.time_offset_status = toMessageObserved(t.status);
+  m.time_offset_configured_ms = extras.time_offset_configured_ms;
+  m.pair_rate_valid = c.pair_rotation.valid;
+  for (int i = 0; i < 3; ++i)
+    m.pair_rate_deg_s[i] =
+        c.pair_rotation.valid ? c.pair_rotation.rate_v_rad_s[i] * kRadToDeg : kNaN;
   return m;
 }
 

@@ -8,7 +8,9 @@
 
 #include "drivers/camera/frame_source.h"
 #include "estimator/calibration.h"
+#include "estimator/time_offset.h"
 #include "vcalib/extrinsics_t.hpp"
+#include "vcalib/extrinsics_v2_t.hpp"
 #include "vcalib/status_t.hpp"
 
 namespace vcalib {
@@ -28,12 +30,24 @@ struct ExtrinsicsExtras {
   /// Gating rejection counters by reason; merged with Calibration::rejections (a reason present
   /// in both is summed).
   std::map<std::string, int64_t> rejections;
+  /// Camera-to-CAN time offset estimated by the daemon (t_can = t_frame + offset).
+  TimeOffsetEstimate time_offset;
+  double time_offset_configured_ms = 0.0;  ///< the configuration's fixed offset, ms
 };
 
 /// Builds vcalib.extrinsics_t. R_VtoC is the single source of truth: the quaternion (w >= 0) and
 /// the mounting angles are derived from it so that the message is self-consistent. Without a
 /// height, height_valid is false and height_m is NaN.
 extrinsics_t toExtrinsicsMessage(const Calibration& calibration, const ExtrinsicsExtras& extras);
+
+/// Builds vcalib.extrinsics_v2_t: every field of toExtrinsicsMessage with the same values, plus
+/// the lever arm, the time offset and the newest pair's visual body rates (deg/s). Values whose
+/// status is unknown (and the rates of a pair without a rotation) are NaN.
+extrinsics_v2_t toExtrinsicsV2Message(const Calibration& calibration,
+                                      const ExtrinsicsExtras& extras);
+
+/// vcalib.extrinsics_v2_t.OBSERVED_* for an observed status.
+int8_t toMessageObserved(ObservedStatus status);
 
 /// The daemon's health over one publish period, as published in vcalib.status_t.
 struct HealthReport {

@@ -1,4 +1,5 @@
-// LcmPublisher: publishes vcalib.extrinsics_t and vcalib.status_t on configurable LCM channels.
+// LcmPublisher: publishes vcalib.extrinsics_t, extrinsics_v2_t and status_t on configurable LCM
+// channels.
 #include "drivers/output/lcm_publisher.h"
 
 #include <cctype>
@@ -34,6 +35,10 @@ bool LcmOutputOptions::isValid(std::string* why) const {
         url + "'");
   if (!extrinsics_channel.empty() && extrinsics_channel == status_channel)
     return fail("'extrinsics_channel' and 'status_channel' must differ");
+  if (!extrinsics_v2_channel.empty() &&
+      (extrinsics_v2_channel == extrinsics_channel || extrinsics_v2_channel == status_channel))
+    return fail(
+        "'extrinsics_v2_channel' must differ from 'extrinsics_channel' and 'status_channel'");
   return true;
 }
 
@@ -61,10 +66,11 @@ std::string lcmCreateFailureMessage(const std::string& url) {
 }
 
 LcmPublisher::LcmPublisher(std::string url, std::string extrinsics_channel,
-                           std::string status_channel)
+                           std::string status_channel, std::string extrinsics_v2_channel)
     : url_(std::move(url)),
       extrinsics_channel_(std::move(extrinsics_channel)),
       status_channel_(std::move(status_channel)),
+      extrinsics_v2_channel_(std::move(extrinsics_v2_channel)),
       log_prefix_("lcm " + (url_.empty() ? std::string("default") : url_)) {}
 
 LcmPublisher::LcmPublisher(const LcmOutputOptions& options, std::string_view camera)
@@ -72,7 +78,9 @@ LcmPublisher::LcmPublisher(const LcmOutputOptions& options, std::string_view cam
                    options.extrinsics_channel.empty() ? defaultChannel("EXTRINSICS", camera)
                                                       : options.extrinsics_channel,
                    options.status_channel.empty() ? defaultChannel("STATUS", camera)
-                                                  : options.status_channel) {}
+                                                  : options.status_channel,
+                   options.extrinsics_v2_channel.empty() ? defaultChannel("EXTRINSICS2", camera)
+                                                         : options.extrinsics_v2_channel) {}
 
 LcmPublisher::~LcmPublisher() {
   close();
@@ -80,13 +88,16 @@ LcmPublisher::~LcmPublisher() {
 
 bool LcmPublisher::open(std::string* why) {
   if (state_ == State::kOpen) return true;
-  if (extrinsics_channel_.empty() || status_channel_.empty()) {
-    if (why) *why = "lcm: the extrinsics and status channel names must not be empty";
+  if (extrinsics_channel_.empty() || status_channel_.empty() || extrinsics_v2_channel_.empty()) {
+    if (why) *why = "lcm: the extrinsics, extrinsics v2 and status channel names must not be empty";
     return false;
   }
-  if (extrinsics_channel_ == status_channel_) {
+  if (extrinsics_channel_ == status_channel_ || extrinsics_v2_channel_ == extrinsics_channel_ ||
+      extrinsics_v2_channel_ == status_channel_) {
     if (why)
-      *why = "lcm: extrinsics and status channels must differ (both '" + status_channel_ + "')";
+      *why = "lcm: the extrinsics ('" + extrinsics_channel_ + "'), extrinsics v2 ('" +
+             extrinsics_v2_channel_ + "') and status ('" + status_channel_ +
+             "') channels must differ";
     return false;
   }
   auto lcm = std::make_unique<lcm::LCM>(url_);
@@ -96,8 +107,8 @@ bool LcmPublisher::open(std::string* why) {
   }
   lcm_ = std::move(lcm);
   state_ = State::kOpen;
-  VCALIB_LOG_INFO(log_prefix_, "publishing on %s and %s", extrinsics_channel_.c_str(),
-                  status_channel_.c_str());
+  VCALIB_LOG_INFO(log_prefix_, "publishing on %s, %s and %s", extrinsics_channel_.c_str(),
+                  extrinsics_v2_channel_.c_str(), status_channel_.c_str());
   return true;
 }
 
@@ -121,23 +132,38 @@ int LcmPublisher::publishEncoded(const std::string& channel, const void* data, i
   return 0;
 }
 
-int LcmPublisher::publishExtrinsics(const extrinsics_t& msg) {
-  // lcm-gen's encoder indexes the arrays by num_rejections: refuse an inconsistent message.
-  if (msg.num_rejections < 0 ||
-      static_cast<size_t>(msg.num_rejections) != msg.rejection_reason.size() ||
-      msg.rejection_reason.size() != msg.rejection_count.size())
-    return -EINVAL;
+template <typename Message>
+int LcmPublisher::publishMessage(const std::string& channel, const Message& msg) {
   const int size = msg.getEncodedSize();
   std::vector<uint8_t> buf(static_cast<size_t>(size));
   if (msg.encode(buf.data(), 0, size) != size) return -EINVAL;
-  return publishEncoded(extrinsics_channel_, buf.data(), size);
+  return publishEncoded(channel, buf.data(), size);
+}
+
+namespace {
+
+/// lcm-gen's encoder indexes the arrays by num_rejections: an inconsistent message is refused.
+template <typename Message>
+bool rejectionArraysConsistent(const Message& msg) {
+  return msg.num_rejections >= 0 &&
+         static_cast<size_t>(msg.num_rejections) == msg.rejection_reason.size() &&
+         msg.rejection_reason.size() == msg.rejection_count.size();
+}
+
+}  // namespace
+
+int LcmPublisher::publishExtrinsics(const extrinsics_t& msg) {
+  if (!rejectionArraysConsistent(msg)) return -EINVAL;
+  return publishMessage(extrinsics_channel_, msg);
+}
+
+int LcmPublisher::publishExtrinsicsV2(const extrinsics_v2_t& msg) {
+  if (!rejectionArraysConsistent(msg)) return -EINVAL;
+  return publishMessage(extrinsics_v2_channel_, msg);
 }
 
 int LcmPublisher::publishStatus(const status_t& msg) {
-  const int size = msg.getEncodedSize();
-  std::vector<uint8_t> buf(static_cast<size_t>(size));
-  if (msg.encode(buf.data(), 0, size) != size) return -EINVAL;
-  return publishEncoded(status_channel_, buf.data(), size);
+  return publishMessage(status_channel_, msg);
 }
 
 }  // namespace vcalib

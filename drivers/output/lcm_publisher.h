@@ -1,4 +1,5 @@
-// LcmPublisher: publishes vcalib.extrinsics_t and vcalib.status_t on configurable LCM channels.
+// LcmPublisher: publishes vcalib.extrinsics_t, extrinsics_v2_t and status_t on configurable LCM
+// channels.
 #pragma once
 
 #include <cstdint>
@@ -7,6 +8,7 @@
 #include <string_view>
 
 #include "vcalib/extrinsics_t.hpp"
+#include "vcalib/extrinsics_v2_t.hpp"
 #include "vcalib/status_t.hpp"
 
 namespace lcm {
@@ -25,6 +27,9 @@ struct LcmOutputOptions {
   std::string url;                 ///< "" = LCM's default (udpm://239.255.76.67:7667?ttl=0)
   std::string extrinsics_channel;  ///< "" = defaultChannel("EXTRINSICS", camera)
   std::string status_channel;      ///< "" = defaultChannel("STATUS", camera)
+  /// "" = defaultChannel("EXTRINSICS2", camera) (not "EXTRINSICS_V2": subscribers of
+  /// "VCALIB_EXTRINSICS_.*" expect extrinsics_t on every channel that regex matches)
+  std::string extrinsics_v2_channel;
   /// Checks the URL's provider (udpm://, memq://, file://) and that set channels differ.
   bool isValid(std::string* why) const;
 };
@@ -40,7 +45,8 @@ class LcmPublisher {
 
   /// url: an LCM provider URL ("" = LCM's default, udpm://239.255.76.67:7667?ttl=0); also
   /// memq:// (in-process) and file://PATH?mode=w (an LCM log file).
-  LcmPublisher(std::string url, std::string extrinsics_channel, std::string status_channel);
+  LcmPublisher(std::string url, std::string extrinsics_channel, std::string status_channel,
+               std::string extrinsics_v2_channel);
   /// From configuration, with the default channels of camera where the options leave them empty.
   LcmPublisher(const LcmOutputOptions& options, std::string_view camera);
   ~LcmPublisher();
@@ -54,8 +60,9 @@ class LcmPublisher {
   State state() const { return state_; }
 
   /// 0 on success, -ENOTCONN when not open, -EIO when LCM failed to send, -EINVAL when
-  /// num_rejections does not match the array sizes.
+  /// num_rejections does not match the array sizes (extrinsics messages).
   int publishExtrinsics(const extrinsics_t& msg);
+  int publishExtrinsicsV2(const extrinsics_v2_t& msg);
   int publishStatus(const status_t& msg);
 
   /// The LCM instance (for in-process subscribers and tests); nullptr when closed.
@@ -63,15 +70,20 @@ class LcmPublisher {
   const std::string& url() const { return url_; }
   const std::string& extrinsicsChannel() const { return extrinsics_channel_; }
   const std::string& statusChannel() const { return status_channel_; }
+  const std::string& extrinsicsV2Channel() const { return extrinsics_v2_channel_; }
   /// Messages LCM failed to send since construction.
   int64_t publishErrors() const { return publish_errors_; }
 
  private:
   int publishEncoded(const std::string& channel, const void* data, int size);
+  /// Encodes and publishes; -EINVAL when the encoder fails.
+  template <typename Message>
+  int publishMessage(const std::string& channel, const Message& msg);
 
   std::string url_;
   std::string extrinsics_channel_;
   std::string status_channel_;
+  std::string extrinsics_v2_channel_;
   std::string log_prefix_;
   std::unique_ptr<lcm::LCM> lcm_;
   State state_ = State::kClosed;

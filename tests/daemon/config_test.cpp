@@ -38,6 +38,7 @@ TEST(Config, MinimalSimConfigGetsDefaults) {
   EXPECT_EQ(c.vehicle.signals.speed_signals.size(), 4u);  // the simulated car's mapping
   EXPECT_EQ(c.output.extrinsics_channel, "VCALIB_EXTRINSICS_FRONT");
   EXPECT_EQ(c.output.status_channel, "VCALIB_STATUS_FRONT");
+  EXPECT_EQ(c.output.extrinsics_v2_channel, "VCALIB_EXTRINSICS2_FRONT");
   EXPECT_DOUBLE_EQ(c.output.publish_rate_hz, 4.0);
   EXPECT_TRUE(c.state.directory.empty());
   EXPECT_FALSE(c.drift_reference.has_value());

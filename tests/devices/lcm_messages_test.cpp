@@ -1,7 +1,9 @@
 // Tests of the Calibration/health -> vcalib.extrinsics_t/status_t conversions.
 #include "drivers/output/lcm_messages.h"
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -108,6 +110,68 @@ TEST(LcmMessages, EveryStatusAndDriftLevelMapsToItsConstant) {
   e.drift_level = DriftLevel::kAlarm;
   EXPECT_EQ(toExtrinsicsMessage(c, e).drift_level, +extrinsics_t::DRIFT_ALARM);
   EXPECT_STREQ(toString(DriftLevel::kAlarm), "alarm");
+}
+
+// GIVEN a calibration with an observed lever arm, a pair rotation and an estimated time offset
+// WHEN converted to extrinsics_v2_t THEN its encoding starts with exactly extrinsics_t's (same
+// fields, same order, same values: v2 extends v1) and the new fields carry their meaning.
+TEST(LcmMessages, ExtrinsicsV2ExtendsExtrinsicsWithLeverArmTimeOffsetAndRates) {
+  Calibration c = makeCalibration();
+  c.lever_arm = {ObservedStatus::kKnown, 1.85, 0.07, 640};
+  c.pair_rotation.valid = true;
+  c.pair_rotation.rate_v_rad_s = Eigen::Vector3d(0.01, -0.02, 0.05);
+  ExtrinsicsExtras extras;
+  extras.camera = "front";
+  extras.frames = 12345;
+  extras.drift_level = DriftLevel::kWarning;
+  extras.rejections = {{"yaw_rate_too_high", 11}};
+  extras.time_offset.status = ObservedStatus::kObserving;
+  extras.time_offset.offset_ms = 48.5;
+  extras.time_offset.std_ms = 3.5;
+  extras.time_offset_configured_ms = 20.0;
+  const extrinsics_t v1 = toExtrinsicsMessage(c, extras);
+  const extrinsics_v2_t v2 = toExtrinsicsV2Message(c, extras);
+
+  constexpr int kHash = 8;  // LCM's encoding starts with the type's fingerprint
+  const int n1 = v1.getEncodedSize(), n2 = v2.getEncodedSize();
+  ASSERT_GT(n2, n1);
+  std::vector<uint8_t> b1(static_cast<size_t>(n1)), b2(static_cast<size_t>(n2));
+  ASSERT_EQ(v1.encode(b1.data(), 0, n1), n1);
+  ASSERT_EQ(v2.encode(b2.data(), 0, n2), n2);
+  EXPECT_TRUE(std::equal(b1.begin() + kHash, b1.end(), b2.begin() + kHash));
+
+  EXPECT_DOUBLE_EQ(v2.lever_arm_x_m, 1.85);
+  EXPECT_DOUBLE_EQ(v2.lever_arm_std_m, 0.07);
+  EXPECT_EQ(v2.lever_arm_status, +extrinsics_v2_t::OBSERVED_KNOWN);
+  EXPECT_DOUBLE_EQ(v2.time_offset_ms, 48.5);
+  EXPECT_DOUBLE_EQ(v2.time_offset_std_ms, 3.5);
+  EXPECT_EQ(v2.time_offset_status, +extrinsics_v2_t::OBSERVED_OBSERVING);
+  EXPECT_DOUBLE_EQ(v2.time_offset_configured_ms, 20.0);
+  EXPECT_TRUE(v2.pair_rate_valid);
+  EXPECT_NEAR(v2.pair_rate_deg_s[0], 0.01 * 180.0 / M_PI, 1e-12);
+  EXPECT_NEAR(v2.pair_rate_deg_s[1], -0.02 * 180.0 / M_PI, 1e-12);
+  EXPECT_NEAR(v2.pair_rate_deg_s[2], 0.05 * 180.0 / M_PI, 1e-12);
+}
+
+// GIVEN an unknown lever arm and time offset and a pair without rotation WHEN converted to v2
+// THEN those values are NaN and the statuses OBSERVED_UNKNOWN (the configured offset is kept).
+TEST(LcmMessages, ExtrinsicsV2UnknownValuesAreNotANumber) {
+  Calibration c = makeCalibration();
+  c.lever_arm = {ObservedStatus::kUnknown, 0.3, 9.0, 3};
+  ExtrinsicsExtras extras;
+  extras.time_offset.offset_ms = 17.0;
+  extras.time_offset_configured_ms = -5.0;
+  const extrinsics_v2_t m = toExtrinsicsV2Message(c, extras);
+  EXPECT_EQ(m.lever_arm_status, +extrinsics_v2_t::OBSERVED_UNKNOWN);
+  EXPECT_TRUE(std::isnan(m.lever_arm_x_m));
+  EXPECT_TRUE(std::isnan(m.lever_arm_std_m));
+  EXPECT_EQ(m.time_offset_status, +extrinsics_v2_t::OBSERVED_UNKNOWN);
+  EXPECT_TRUE(std::isnan(m.time_offset_ms));
+  EXPECT_TRUE(std::isnan(m.time_offset_std_ms));
+  EXPECT_DOUBLE_EQ(m.time_offset_configured_ms, -5.0);
+  EXPECT_FALSE(m.pair_rate_valid);
+  for (double r : m.pair_rate_deg_s) EXPECT_TRUE(std::isnan(r));
+  EXPECT_EQ(toMessageObserved(ObservedStatus::kKnown), +extrinsics_v2_t::OBSERVED_KNOWN);
 }
 
 TEST(LcmMessages, StatusCarriesHealth) {

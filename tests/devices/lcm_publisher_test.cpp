@@ -25,12 +25,16 @@ TEST(LcmPublisher, DefaultChannelUpperCasesAndReplacesNonAlphanumerics) {
 struct Received {
   std::vector<std::string> channels;
   std::vector<extrinsics_t> extrinsics;
+  std::vector<extrinsics_v2_t> extrinsics_v2;
   std::vector<status_t> status;
   static void onMessage(const lcm_recv_buf_t* rbuf, const char* channel, void* user) {
     auto* self = static_cast<Received*>(user);
     self->channels.emplace_back(channel);
     const int size = static_cast<int>(rbuf->data_size);
-    if (self->channels.back().find("EXTRINSICS") != std::string::npos) {
+    if (self->channels.back().find("EXTRINSICS2") != std::string::npos) {
+      extrinsics_v2_t m;
+      if (m.decode(rbuf->data, 0, size) == size) self->extrinsics_v2.push_back(m);
+    } else if (self->channels.back().find("EXTRINSICS") != std::string::npos) {
       extrinsics_t m;
       if (m.decode(rbuf->data, 0, size) == size) self->extrinsics.push_back(m);
     } else {
@@ -42,7 +46,7 @@ struct Received {
 
 // GIVEN a memq:// publisher WHEN it publishes THEN an in-process subscriber decodes the messages.
 TEST(LcmPublisher, MemqPublishesDecodableMessages) {
-  LcmPublisher pub("memq://", "VCALIB_EXTRINSICS_T", "VCALIB_STATUS_T");
+  LcmPublisher pub("memq://", "VCALIB_EXTRINSICS_T", "VCALIB_STATUS_T", "VCALIB_EXTRINSICS2_T");
   EXPECT_EQ(pub.publishStatus(status_t{}), -ENOTCONN);
   std::string why;
   ASSERT_TRUE(pub.open(&why)) << why;
@@ -51,6 +55,7 @@ TEST(LcmPublisher, MemqPublishesDecodableMessages) {
   lcm_t* raw = pub.handle()->getUnderlyingLCM();
   ASSERT_NE(lcm_subscribe(raw, "VCALIB_EXTRINSICS_T", &Received::onMessage, &rx), nullptr);
   ASSERT_NE(lcm_subscribe(raw, "VCALIB_STATUS_T", &Received::onMessage, &rx), nullptr);
+  ASSERT_NE(lcm_subscribe(raw, "VCALIB_EXTRINSICS2_T", &Received::onMessage, &rx), nullptr);
 
   Calibration c;
   c.t_ns = 42'000;
@@ -64,8 +69,18 @@ TEST(LcmPublisher, MemqPublishesDecodableMessages) {
   h.camera = "t";
   h.camera_state = SourceState::kStreaming;
   ASSERT_EQ(pub.publishStatus(toStatusMessage(h)), 0);
-  for (int i = 0; i < 2; ++i) ASSERT_GE(pub.handle()->handleTimeout(1000), 1);
+  c.lever_arm.status = ObservedStatus::kKnown;
+  c.lever_arm.x_m = 1.7;
+  ASSERT_EQ(pub.publishExtrinsicsV2(toExtrinsicsV2Message(c, extras)), 0);
+  for (int i = 0; i < 3; ++i) ASSERT_GE(pub.handle()->handleTimeout(1000), 1);
 
+  ASSERT_EQ(rx.extrinsics_v2.size(), 1u);
+  EXPECT_EQ(rx.channels[2], "VCALIB_EXTRINSICS2_T");
+  EXPECT_EQ(rx.extrinsics_v2[0].utime, 42);
+  EXPECT_EQ(rx.extrinsics_v2[0].frames, 77);
+  EXPECT_EQ(rx.extrinsics_v2[0].lever_arm_status, +extrinsics_v2_t::OBSERVED_KNOWN);
+  EXPECT_DOUBLE_EQ(rx.extrinsics_v2[0].lever_arm_x_m, 1.7);
+  ASSERT_EQ(rx.extrinsics_v2[0].num_rejections, 1);
   ASSERT_EQ(rx.extrinsics.size(), 1u);
   ASSERT_EQ(rx.status.size(), 1u);
   EXPECT_EQ(rx.channels[0], "VCALIB_EXTRINSICS_T");
@@ -80,20 +95,23 @@ TEST(LcmPublisher, MemqPublishesDecodableMessages) {
 }
 
 TEST(LcmPublisher, RefusesInconsistentRejectionArrays) {
-  LcmPublisher pub("memq://", "A", "B");
+  LcmPublisher pub("memq://", "A", "B", "C");
   ASSERT_TRUE(pub.open(nullptr));
   extrinsics_t m;
   m.num_rejections = 2;
   m.rejection_reason = {"x"};
   m.rejection_count = {1};
   EXPECT_EQ(pub.publishExtrinsics(m), -EINVAL);
+  extrinsics_v2_t m2;
+  m2.num_rejections = 1;
+  EXPECT_EQ(pub.publishExtrinsicsV2(m2), -EINVAL);
 }
 
 // GIVEN a file:// publisher WHEN it publishes and closes THEN lcm::LogFile reads the messages back.
 TEST(LcmPublisher, FileProviderWritesAReadableLog) {
   const std::string path = test::scratchDir() + "/out.lcm";
   {
-    LcmPublisher pub("file://" + path + "?mode=w", "EXT", "STAT");
+    LcmPublisher pub("file://" + path + "?mode=w", "EXT", "STAT", "EXT2");
     std::string why;
     ASSERT_TRUE(pub.open(&why)) << why;
     for (int i = 0; i < 3; ++i) {
@@ -131,7 +149,7 @@ TEST(LcmPublisher, FileProviderWritesAReadableLog) {
 
 TEST(LcmPublisher, FileInMissingFolderFailsNamingTheUrl) {
   const std::string url = "file://" + test::scratchDir() + "/no/such/dir/out.lcm?mode=w";
-  LcmPublisher pub(url, "EXT", "STAT");
+  LcmPublisher pub(url, "EXT", "STAT", "EXT2");
   std::string why;
   EXPECT_FALSE(pub.open(&why));
   EXPECT_NE(why.find(url), std::string::npos) << why;
@@ -146,7 +164,7 @@ TEST(LcmPublisher, UdpmFailureExplainsTheMulticastRouteFix) {
   EXPECT_NE(msg.find("memq://"), std::string::npos) << msg;
   EXPECT_NE(msg.find("file://"), std::string::npos) << msg;
   // A udpm URL that cannot start (unparsable group address; nothing is sent).
-  LcmPublisher pub("udpm://not-an-address:7667?ttl=0", "EXT", "STAT");
+  LcmPublisher pub("udpm://not-an-address:7667?ttl=0", "EXT", "STAT", "EXT2");
   std::string why;
   ASSERT_FALSE(pub.open(&why));
   EXPECT_NE(why.find("ip route add 239.0.0.0/8 dev lo"), std::string::npos) << why;
@@ -155,10 +173,16 @@ TEST(LcmPublisher, UdpmFailureExplainsTheMulticastRouteFix) {
 
 TEST(LcmPublisher, RejectsEmptyOrEqualChannels) {
   std::string why;
-  EXPECT_FALSE(LcmPublisher("memq://", "", "S").open(&why));
+  EXPECT_FALSE(LcmPublisher("memq://", "", "S", "E2").open(&why));
   EXPECT_NE(why.find("channel"), std::string::npos);
-  EXPECT_FALSE(LcmPublisher("memq://", "X", "X").open(&why));
+  EXPECT_FALSE(LcmPublisher("memq://", "E", "S", "").open(&why));
+  EXPECT_NE(why.find("channel"), std::string::npos);
+  EXPECT_FALSE(LcmPublisher("memq://", "X", "X", "E2").open(&why));
   EXPECT_NE(why.find("'X'"), std::string::npos);
+  EXPECT_FALSE(LcmPublisher("memq://", "E", "S", "E").open(&why));
+  EXPECT_NE(why.find("must differ"), std::string::npos);
+  EXPECT_FALSE(LcmPublisher("memq://", "E", "S", "S").open(&why));
+  EXPECT_NE(why.find("must differ"), std::string::npos);
 }
 
 }  // namespace
@@ -175,6 +199,7 @@ TEST(LcmOutputOptions, DefaultsToTheCameraChannelsAndChecksTheUrl) {
   EXPECT_EQ(pub.url(), "");
   EXPECT_EQ(pub.extrinsicsChannel(), "VCALIB_EXTRINSICS_FRONT_LEFT");
   EXPECT_EQ(pub.statusChannel(), "VCALIB_STATUS_FRONT_LEFT");
+  EXPECT_EQ(pub.extrinsicsV2Channel(), "VCALIB_EXTRINSICS2_FRONT_LEFT");
   o.status_channel = "MY_STATUS";
   EXPECT_EQ(LcmPublisher(o, "x").statusChannel(), "MY_STATUS");
   o.url = "tcp://nowhere";
@@ -184,6 +209,10 @@ TEST(LcmOutputOptions, DefaultsToTheCameraChannelsAndChecksTheUrl) {
   o.extrinsics_channel = "MY_STATUS";
   EXPECT_FALSE(o.isValid(&why));
   EXPECT_NE(why.find("status_channel"), std::string::npos) << why;
+  o.extrinsics_channel = "";
+  o.extrinsics_v2_channel = "MY_STATUS";
+  EXPECT_FALSE(o.isValid(&why));
+  EXPECT_NE(why.find("extrinsics_v2_channel"), std::string::npos) << why;
 }
 
 }  // namespace
