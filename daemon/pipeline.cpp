@@ -14,17 +14,24 @@ bool PipelineOptions::isValid(std::string* why) const {
     if (why) *why = "pipeline: camera name is empty";
     return false;
   }
-  return gating.isValid(why) && vehicle_buffer.isValid(why) && drift.isValid(why);
+  if (!std::isfinite(time_offset_configured_ms)) {
+    if (why) *why = "pipeline: the configured time offset is not finite";
+    return false;
+  }
+  return gating.isValid(why) && vehicle_buffer.isValid(why) && drift.isValid(why) &&
+         time_offset.isValid(why);
 }
 
 Pipeline::Pipeline(std::unique_ptr<PairCalibrator> calibrator, const PipelineOptions& options)
     : calibrator_(std::move(calibrator)),
       options_(options),
       vehicle_(options.vehicle_buffer),
-      drift_(options.drift, options.drift_reference) {}
+      drift_(options.drift, options.drift_reference),
+      time_offset_(options.time_offset) {}
 
 void Pipeline::addVehicleSample(const VehicleSample& sample) {
   vehicle_.push(sample);
+  if (sample.has_yaw_rate) time_offset_.addCanSample({sample.t_ns, sample.yaw_rate_rad_s});
 }
 
 const FrameResult& Pipeline::addFrame(const Frame& frame) {
@@ -54,6 +61,9 @@ const FrameResult& Pipeline::addFrame(const Frame& frame) {
     for (int i = 0; i < 4; ++i) counters_.stage_ms_sum[i] += result_.diag.stage_ms[i];
     result_.status_changed = c.status != before;
     result_.drift_level_changed = drift_.update(c);
+    if (c.pair_rotation.valid)
+      time_offset_.addVisualSample(
+          {c.pair_rotation.t0_ns, c.pair_rotation.t1_ns, c.pair_rotation.rate_v_rad_s.z()});
   }
   prev_ = frame;
   return result_;
@@ -75,6 +85,8 @@ ExtrinsicsExtras Pipeline::extras() const {
   e.drift_deg = drift_.driftDeg().value_or(0.0);
   e.drift_level = drift_.level();
   e.rejections = gateRejections();
+  e.time_offset = time_offset_.estimate();
+  e.time_offset_configured_ms = options_.time_offset_configured_ms;
   return e;
 }
 

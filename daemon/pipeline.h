@@ -15,6 +15,7 @@
 #include "drivers/output/lcm_messages.h"
 #include "estimator/calibrator.h"
 #include "estimator/diagnostics.h"
+#include "estimator/time_offset.h"
 
 namespace vcalib {
 
@@ -27,6 +28,10 @@ struct PipelineOptions {
   VehicleBufferOptions vehicle_buffer;
   DriftOptions drift;
   std::optional<Eigen::Matrix3d> drift_reference;  ///< empty: the first calibrated estimate
+  /// The camera-to-CAN time offset estimator (fed every vehicle sample and every fed pair's
+  /// visual yaw rate).
+  TimeOffsetOptions time_offset;
+  double time_offset_configured_ms = 0.0;  ///< the configured fixed offset, reported as is
 
   bool isValid(std::string* why) const;
 };
@@ -69,6 +74,8 @@ class Pipeline {
   const DriftMonitor& drift() const { return drift_; }
   const PipelineCounters& counters() const { return counters_; }
   const VehicleBuffer& vehicleBuffer() const { return vehicle_; }
+  /// The camera-to-CAN time offset estimate (t_can = t_frame + offset).
+  const TimeOffsetEstimate& timeOffset() const { return time_offset_.estimate(); }
   /// Gate rejection counters of this run by name (only reasons that occurred).
   std::map<std::string, int64_t> gateRejections() const;
   /// Extras for vcalib.extrinsics_t (counts of this run).
@@ -85,6 +92,7 @@ class Pipeline {
   PipelineOptions options_;
   VehicleBuffer vehicle_;
   DriftMonitor drift_;
+  TimeOffsetEstimator time_offset_;
   PipelineCounters counters_;
   std::map<std::string, int64_t> restored_rejections_;  ///< totals of earlier runs
   int64_t restored_frames_ = 0, restored_pairs_used_ = 0;

@@ -1,5 +1,7 @@
-// The result JSON of vcalib replay (ARCHITECTURE.md contract) and the timeline entry builder.
+// The result JSON of vcalib replay (docs/architecture.md contract) and the timeline entry builder.
 #include "daemon/result_json.h"
+
+#include <cmath>
 
 namespace vcalib {
 namespace {
@@ -16,6 +18,18 @@ json optionalNumber(const std::optional<double>& v) {
   return v ? json(*v) : json(nullptr);
 }
 
+json vector3(const Eigen::Vector3d& v) {
+  return {v.x(), v.y(), v.z()};
+}
+
+/// lever_arm_x_m and lever_arm_std_m (null while unknown), lever_arm_status.
+void addLeverArm(const LeverArmEstimate& a, json* j) {
+  const bool known = a.status != ObservedStatus::kUnknown;
+  (*j)["lever_arm_x_m"] = known ? json(a.x_m) : json(nullptr);
+  (*j)["lever_arm_std_m"] = known ? json(a.std_m) : json(nullptr);
+  (*j)["lever_arm_status"] = toString(a.status);
+}
+
 }  // namespace
 
 TimelineEntry timelineEntry(const Calibration& c, double t_s) {
@@ -26,6 +40,8 @@ TimelineEntry timelineEntry(const Calibration& c, double t_s) {
   e.mount = c.mount;
   e.height_m = c.height_m;
   e.spread_deg = c.spread_deg;
+  e.lever_arm = c.lever_arm;
+  if (c.pair_rotation.valid) e.pair_rate_deg_s = c.pair_rotation.rate_v_rad_s * (180.0 / M_PI);
   return e;
 }
 
@@ -39,25 +55,38 @@ json resultJson(const Pipeline& p, const std::vector<TimelineEntry>& timeline,
   j["R_e"] = rowMajor(c.R_VtoC);
   j["mount_ypr_deg"] = {c.mount.yaw_deg, c.mount.pitch_deg, c.mount.roll_deg};
   j["height_m"] = optionalNumber(c.height_m);
-  j["t_c"] = {c.t_c.x(), c.t_c.y(), c.t_c.z()};
+  j["t_c"] = vector3(c.t_c);
   j["frames"] = n.frames;
   j["frame_pairs"] = n.frame_pairs;
   j["frame_pairs_used"] = n.frame_pairs_used;
   j["measurements"] = c.measurements;
-  j["spread_deg"] = {c.spread_deg.x(), c.spread_deg.y(), c.spread_deg.z()};
+  j["spread_deg"] = vector3(c.spread_deg);
   j["height_spread_m"] = c.height_spread_m;
   j["gate_rejections"] = p.gateRejections();
   j["estimator_rejections"] = c.rejections;
   j["drift_deg"] = optionalNumber(p.drift().driftDeg());
   j["drift_level"] = toString(p.drift().level());
+  addLeverArm(c.lever_arm, &j);
+  j["lever_arm_samples"] = c.lever_arm.samples;
+  const TimeOffsetEstimate& t = p.timeOffset();
+  const bool offset_known = t.status != ObservedStatus::kUnknown;
+  j["time_offset_ms"] = offset_known ? json(t.offset_ms) : json(nullptr);
+  j["time_offset_std_ms"] = offset_known ? json(t.std_ms) : json(nullptr);
+  j["time_offset_status"] = toString(t.status);
+  j["time_offset_sign"] = "t_can = t_frame + time_offset_ms";
+  j["time_offset_configured_ms"] = p.extras().time_offset_configured_ms;
+  j["time_offset_excitation_deg_s"] = t.excitation_rad_s * (180.0 / M_PI);
   json tl = json::array();
   for (const TimelineEntry& e : timeline) {
-    tl.push_back({{"t", e.t_s},
+    json entry = {{"t", e.t_s},
                   {"status", toString(e.status)},
                   {"R_e", rowMajor(e.R_VtoC)},
                   {"mount_ypr_deg", {e.mount.yaw_deg, e.mount.pitch_deg, e.mount.roll_deg}},
                   {"height_m", optionalNumber(e.height_m)},
-                  {"spread_deg", {e.spread_deg.x(), e.spread_deg.y(), e.spread_deg.z()}}});
+                  {"spread_deg", vector3(e.spread_deg)}};
+    addLeverArm(e.lever_arm, &entry);
+    entry["pair_rate_deg_s"] = e.pair_rate_deg_s ? vector3(*e.pair_rate_deg_s) : json(nullptr);
+    tl.push_back(entry);
   }
   j["timeline"] = tl;
   const double fed = n.frame_pairs_used > 0 ? static_cast<double>(n.frame_pairs_used) : 1.0;

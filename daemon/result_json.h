@@ -1,4 +1,4 @@
-// The result JSON of vcalib replay (ARCHITECTURE.md contract) and the timeline entry builder.
+// The result JSON of vcalib replay (docs/architecture.md contract) and the timeline entry builder.
 #pragma once
 
 #include <string>
@@ -21,7 +21,8 @@ struct RunTiming {
 TimelineEntry timelineEntry(const Calibration& calibration, double t_s);
 
 /// The result JSON: status, R_e, mount_ypr_deg, height_m, t_c, frames, frame_pairs_used,
-/// measurements, spread_deg, timeline, rejections (gates and estimator), drift and timing.
+/// measurements, spread_deg, timeline, rejections (gates and estimator), drift, lever arm, time
+/// offset (t_can = t_frame + offset) and timing (docs/architecture.md "Result JSON").
 nlohmann::json resultJson(const Pipeline& pipeline, const std::vector<TimelineEntry>& timeline,
                           const RunTiming& timing);
 

@@ -18,6 +18,10 @@ struct TimelineEntry {
   MountingAngles mount;                                  ///< R_e as mounting angles
   std::optional<double> height_m;                        ///< camera height; empty when unknown
   Eigen::Vector3d spread_deg = Eigen::Vector3d::Zero();  ///< spread: yaw, pitch, roll, degrees
+  LeverArmEstimate lever_arm;                            ///< camera ahead of the rear axle
+  /// The newest fed pair's visual body rates about VCS x, y, z (roll, pitch, yaw rate), deg/s;
+  /// empty when that pair gave no rotation.
+  std::optional<Eigen::Vector3d> pair_rate_deg_s;
 };
 
 }  // namespace vcalib

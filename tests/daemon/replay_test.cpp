@@ -4,8 +4,10 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <vector>
 
 #include <gtest/gtest.h>
+#include <lcm/lcm-cpp.hpp>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
@@ -14,6 +16,8 @@
 #include "estimator/mounting.h"
 #include "replay_result.h"
 #include "test_paths.h"
+#include "vcalib/extrinsics_t.hpp"
+#include "vcalib/extrinsics_v2_t.hpp"
 
 namespace vcalib {
 namespace {
@@ -27,6 +31,20 @@ output: {lcm_url: "memq://", publish_rate_hz: 4}
 
 using test::readJson;
 using test::resultRotation;
+
+// The extrinsics_t and extrinsics_v2_t messages of an LCM log, each from its own channel.
+void readExtrinsicsLog(const std::string& path, const OutputConfig& output,
+                       std::vector<extrinsics_t>* v1, std::vector<extrinsics_v2_t>* v2) {
+  lcm::LogFile log(path, "r");
+  ASSERT_TRUE(log.good()) << path;
+  while (const lcm::LogEvent* ev = log.readNextEvent()) {
+    if (ev->channel == output.extrinsics_channel) {
+      ASSERT_EQ(v1->emplace_back().decode(ev->data, 0, ev->datalen), ev->datalen);
+    } else if (ev->channel == output.extrinsics_v2_channel) {
+      ASSERT_EQ(v2->emplace_back().decode(ev->data, 0, ev->datalen), ev->datalen);
+    }
+  }
+}
 
 // GIVEN a 4 s simulated drive written to disk as PNG frames and a motion CSV
 // WHEN it is replayed twice
@@ -75,6 +93,21 @@ TEST(Replay, SimDriveOnDiskMatchesTruthAndIsDeterministic) {
   EXPECT_NEAR(r["height_m"].get<double>(), truth.height_m, 0.03 * truth.height_m);
   EXPECT_FALSE(r["timeline"].empty());
   EXPECT_TRUE(r["timeline"][0].contains("t"));
+  EXPECT_TRUE(r["timeline"][0].contains("lever_arm_status"));
+  EXPECT_TRUE(r["timeline"][0].contains("pair_rate_deg_s"));
+  EXPECT_TRUE(r.contains("lever_arm_x_m"));
+  EXPECT_TRUE(r.contains("time_offset_ms"));
+  // The LCM log has both extrinsics types, one v2 message with each v1 message, same values.
+  std::vector<extrinsics_t> v1;
+  std::vector<extrinsics_v2_t> v2;
+  readExtrinsicsLog(dir + "/run0.lcm", config.output, &v1, &v2);
+  ASSERT_FALSE(v1.empty());
+  ASSERT_EQ(v1.size(), v2.size());
+  for (size_t i = 0; i < v1.size(); ++i) {
+    EXPECT_EQ(v2[i].utime, v1[i].utime);
+    EXPECT_EQ(v2[i].status, v1[i].status);
+    EXPECT_EQ(v2[i].yaw_deg, v1[i].yaw_deg);
+  }
   // Determinism: everything but the wall-clock timing is identical.
   nlohmann::json a = results[0], b = results[1];
   a.erase("timing");
