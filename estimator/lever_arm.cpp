@@ -1,5 +1,4 @@
-// LeverArmEstimator: the camera's distance ahead of the rear axle (see lever_arm.h,
-// docs/estimator.md).
+// LeverArmEstimator: the camera's distance ahead of the rear axle (docs/architecture.md).
 #include "estimator/lever_arm.h"
 
 #include <algorithm>

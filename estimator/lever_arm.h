@@ -1,5 +1,4 @@
-// LeverArmEstimator: the camera's distance ahead of the rear axle, from the sideways motion in
-// curves.
+// LeverArmEstimator: the camera's distance ahead of the rear axle, seen in curves.
 #pragma once
 
 #include <cstdint>
@@ -43,7 +42,7 @@ struct LeverArmOptions {
 };
 
 /// Robust recursive fit of motion_yaw = b + atan(x k) over the stream of measured pairs, where
-/// b is the mounting's constant yaw offset from nominal and x the lever arm (ARCHITECTURE.md:
+/// b is the mounting's constant yaw offset from nominal and x the lever arm (docs/architecture.md:
 /// lever_arm_x_m, camera ahead of the rear axle). In a curve the camera x ahead of the axle
 /// moves sideways: its motion direction is atan(omega x / v) off the vehicle's forward axis.
 ///

@@ -1,5 +1,5 @@
 // Mounting angles (yaw, pitch, roll) <-> R_e (vehicle ISO 8855 -> camera OpenCV), per
-// ARCHITECTURE.md.
+// docs/architecture.md.
 #pragma once
 
 #include <Eigen/Core>

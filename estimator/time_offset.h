@@ -1,5 +1,4 @@
-// TimeOffsetEstimator: the camera-to-CAN time offset, from the lag that best aligns the visual and
-// the CAN yaw rate.
+// TimeOffsetEstimator: the camera-to-CAN time offset that best aligns visual and CAN yaw rates.
 #pragma once
 
 #include <cstdint>
