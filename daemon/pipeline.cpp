@@ -20,20 +20,24 @@ bool PipelineOptions::isValid(std::string* why) const {
     if (why) *why = "vehicle.time_offset_ms: must be in [-1000, 1000]";
     return false;
   }
-  return gating.isValid(why) && vehicle_buffer.isValid(why) && drift.isValid(why);
+  return gating.isValid(why) && vehicle_buffer.isValid(why) && drift.isValid(why) &&
+         time_offset.isValid(why);
 }
 
 Pipeline::Pipeline(std::unique_ptr<PairCalibrator> calibrator, const PipelineOptions& options)
     : calibrator_(std::move(calibrator)),
       options_(options),
       vehicle_(options.vehicle_buffer),
-      drift_(options.drift, options.drift_reference) {}
+      drift_(options.drift, options.drift_reference),
+      time_offset_(options.time_offset) {}
 
 void Pipeline::addVehicleSample(const VehicleSample& sample) {
   VehicleSample s = sample;
   s.t_ns = frameClockNs(sample.t_ns);
   vehicle_.push(s);
   advanceClock(s.t_ns);
+  // The estimator sees the CAN stamps as they are: it estimates the whole offset.
+  if (sample.has_yaw_rate) time_offset_.addCanSample({sample.t_ns, sample.yaw_rate_rad_s});
 }
 
 void Pipeline::addFrame(const Frame& frame) {
@@ -90,6 +94,9 @@ void Pipeline::judge(const Frame& frame) {
     for (int i = 0; i < 4; ++i) counters_.stage_ms_sum[i] += result_.diag.stage_ms[i];
     result_.status_changed = c.status != before;
     result_.drift_level_changed = drift_.update(c);
+    if (c.pair_rotation.valid)
+      time_offset_.addVisualSample(
+          {c.pair_rotation.t0_ns, c.pair_rotation.t1_ns, c.pair_rotation.rate_v_rad_s.z()});
   }
   prev_ = frame;
 }
@@ -110,6 +117,8 @@ ExtrinsicsExtras Pipeline::extras() const {
   e.drift_deg = drift_.driftDeg().value_or(0.0);
   e.drift_level = drift_.level();
   e.rejections = gateRejections();
+  e.time_offset = time_offset_.estimate();
+  e.time_offset_configured_ms = 1e-6 * static_cast<double>(options_.vehicle_time_offset_ns);
   return e;
 }
 

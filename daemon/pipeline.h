@@ -16,6 +16,7 @@
 #include "drivers/output/lcm_messages.h"
 #include "estimator/calibrator.h"
 #include "estimator/diagnostics.h"
+#include "estimator/time_offset.h"
 
 namespace vcalib {
 
@@ -34,6 +35,9 @@ struct PipelineOptions {
   /// Camera-to-vehicle-data time offset (vehicle.time_offset_ms): t_can = t_frame + offset for
   /// the same instant, so a sample stamped t_can enters the frame clock at t_can - offset.
   int64_t vehicle_time_offset_ns = 0;
+  /// The camera-to-CAN time offset estimator (fed every vehicle sample and every fed pair's
+  /// visual yaw rate).
+  TimeOffsetOptions time_offset;
 
   bool isValid(std::string* why) const;
 };
@@ -100,6 +104,8 @@ class Pipeline {
   const DriftMonitor& drift() const { return drift_; }
   const PipelineCounters& counters() const { return counters_; }
   const VehicleBuffer& vehicleBuffer() const { return vehicle_; }
+  /// The camera-to-CAN time offset estimate (t_can = t_frame + offset).
+  const TimeOffsetEstimate& timeOffset() const { return time_offset_.estimate(); }
   /// Gate rejection counters of this run by name (only reasons that occurred).
   std::map<std::string, int64_t> gateRejections() const;
   /// Extras for vcalib.extrinsics_t (counts of this run).
@@ -119,6 +125,7 @@ class Pipeline {
   PipelineOptions options_;
   VehicleBuffer vehicle_;
   DriftMonitor drift_;
+  TimeOffsetEstimator time_offset_;
   PipelineCounters counters_;
   std::map<std::string, int64_t> restored_rejections_;  ///< totals of earlier runs
   int64_t restored_frames_ = 0, restored_pairs_used_ = 0;
