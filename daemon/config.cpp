@@ -351,6 +351,12 @@ void parseAll(Ctx* ctx, const YAML::Node& root, DaemonConfig* c) {
     m.number("height_m", &c->nominal.height_m);
     check(ctx, m, "height_m", c->nominal.height_m > 0.05 && c->nominal.height_m < 10.0,
           "must be in (0.05, 10) m");
+    if (m.has("lever_arm_x_m")) {
+      double& x = c->estimator.nominal_lever_arm_x_m;
+      x = 0.0;
+      m.number("lever_arm_x_m", &x);
+      check(ctx, m, "lever_arm_x_m", std::abs(x) <= 10.0, "must be in [-10, 10] m");
+    }
     m.finish();
   }
   parseVehicle(ctx, top.sub("vehicle"), &c->vehicle);

@@ -1,6 +1,7 @@
 // Calibrator: frame pairs + vehicle motion in, filtered extrinsic calibration out (paper 003).
 #pragma once
 
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -9,6 +10,7 @@
 
 #include "estimator/calibration.h"
 #include "estimator/camera_model.h"
+#include "estimator/lever_arm.h"
 #include "estimator/mounting.h"
 #include "estimator/pair_measurer.h"
 #include "estimator/types.h"
@@ -43,6 +45,11 @@ struct CalibratorOptions {
   double drift_window_s = 2.0;  ///< drift window: the measurements of this last time span ...
   int drift_min_samples = 20;   ///< ... but at least this many (the newest), however old
   double drift_height_threshold_frac = 0.05;  ///< height drift threshold, fraction of estimate
+  /// Curves: the camera's motion direction is the forward axis turned by atan(x k) (x: lever
+  /// arm, k: path curvature). Corrected with the estimated lever arm once it is known, before
+  /// that with this configured one (mounting.lever_arm_x_m; NaN: none, curves uncorrected).
+  double nominal_lever_arm_x_m = std::numeric_limits<double>::quiet_NaN();
+  LeverArmOptions lever_arm;  ///< the lever-arm fit over curves
 
   bool isValid(std::string* why) const;
 };

@@ -70,8 +70,11 @@ bool validateCalibratorTunables(const CalibratorOptions& o, std::string* why) {
   if (!(o.height_window_min_frac > 0.0 && o.height_window_max_frac >= o.height_window_min_frac &&
         o.height_window_max_frac <= 1.0))
     return fail(why, "height_window_min_frac/max_frac must satisfy 0 < min <= max <= 1");
+  if (!std::isnan(o.nominal_lever_arm_x_m) && !(std::abs(o.nominal_lever_arm_x_m) <= 10.0))
+    return fail(why, "nominal_lever_arm_x_m must be in [-10, 10] m (or NaN: unknown)");
   std::string inner;
   if (!rotationFilterOptions(o).isValid(&inner)) return fail(why, "filter_*: " + inner);
+  if (!o.lever_arm.isValid(&inner)) return fail(why, "lever_arm: " + inner);
   return true;
 }
 
@@ -115,8 +118,25 @@ CalibratorCore::CalibratorCore(const Mounting& nominal, const CalibratorOptions&
       R_nominal_(rotationFromMounting(nominal.angles)),
       options_(options),
       rotation_filter_(3, rotationFilterOptions(options)),
-      height_filter_(1, heightFilterOptions(options, nominal.height_m)) {
+      height_filter_(1, heightFilterOptions(options, nominal.height_m)),
+      lever_arm_(options.lever_arm) {
   publish(0);
+}
+
+Eigen::Matrix3d CalibratorCore::correctLeverArm(const PairMeasurement& m) {
+  if (!m.curvature_1_m || !std::isfinite(*m.curvature_1_m)) return m.R_VtoC;
+  const double k = *m.curvature_1_m;
+  // The measured motion direction in the nominal vehicle frame, and its yaw.
+  const Eigen::Vector3d v = R_nominal_.transpose() * m.R_VtoC.col(0);
+  lever_arm_.update({k, std::atan2(v.y(), v.x())});
+  calibration_.lever_arm = lever_arm_.estimate();
+  const double x = calibration_.lever_arm.status == ObservedStatus::kKnown
+                       ? calibration_.lever_arm.x_m
+                       : options_.nominal_lever_arm_x_m;
+  if (!std::isfinite(x)) return m.R_VtoC;
+  // The measured frame is the vehicle's turned by phi about its up axis: R_meas = R_e Rz(phi).
+  const double phi = std::atan(x * k);
+  return m.R_VtoC * Eigen::AngleAxisd(-phi, Eigen::Vector3d::UnitZ()).toRotationMatrix();
 }
 
 double CalibratorCore::heightPrior() const {
@@ -141,7 +161,8 @@ const Calibration& CalibratorCore::update(int64_t t_ns, const PairMeasurement& m
   if (!isRotation(m.R_VtoC)) return reject(t_ns, "invalid_measurement");
   ++calibration_.frame_pairs_fed;
 
-  const Eigen::Vector3d psi = rotationCorrection(R_nominal_, m.R_VtoC, nominal_.angles.yaw_deg);
+  const Eigen::Vector3d psi =
+      rotationCorrection(R_nominal_, correctLeverArm(m), nominal_.angles.yaw_deg);
   Recent recent{t_ns, psi, std::nullopt,
                 rotation_filter_.initialized() ? Eigen::Vector3d(rotation_filter_.estimate()) : psi,
                 height_filter_.initialized() ? std::optional<double>(height_filter_.estimate()(0))
@@ -243,6 +264,8 @@ void CalibratorCore::detectDrift(int64_t t_ns) {
   }
   rotation_filter_.bootstrapFrom(psis);
   if (!heights.empty()) height_filter_.bootstrapFrom(heights);
+  lever_arm_.reset();  // a remount moves the fit's yaw offset
+  calibration_.lever_arm = lever_arm_.estimate();
   accepted_at_reinit_ = rotation_filter_.accepted();
   ++calibration_.rejections["drift_detected"];
   phase_ = Phase::kRecalibrating;

@@ -10,6 +10,7 @@
 
 #include "estimator/calibration.h"
 #include "estimator/calibrator.h"
+#include "estimator/lever_arm.h"
 #include "estimator/mounting.h"
 #include "estimator/pair_measurer.h"
 #include "estimator/robust_filter.h"
@@ -74,6 +75,8 @@ class CalibratorCore {
     std::optional<double> estimate_height_m;  ///< likewise (none while no height is known)
   };
 
+  /// Feeds the lever-arm fit and returns the measurement corrected to the vehicle's forward axis.
+  Eigen::Matrix3d correctLeverArm(const PairMeasurement& m);
   void addRecent(const Recent& r);
   void detectDrift(int64_t t_ns);
   void updatePhase();
@@ -85,6 +88,7 @@ class CalibratorCore {
   CalibratorOptions options_;
   RobustFilter rotation_filter_;
   RobustFilter height_filter_;
+  LeverArmEstimator lever_arm_;
   Phase phase_ = Phase::kUncalibrated;
   bool invalid_ = false;
   std::deque<Recent> recent_;
