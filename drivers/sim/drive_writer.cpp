@@ -2,6 +2,7 @@
 #include "drivers/sim/drive_writer.h"
 
 #include <cinttypes>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -63,7 +64,9 @@ bool writeDrive(const DriveSimulator& sim, const std::string& dir, std::string* 
   if (ec) return fail(why, frames_dir.string() + ": " + ec.message());
 
   std::string timestamps,
-      truth_csv = "t,yaw_deg,pitch_deg,roll_deg,height_m,speed_m_s,yaw_rate_rad_s\n";
+      truth_csv =
+          "t,yaw_deg,pitch_deg,roll_deg,height_m,speed_m_s,yaw_rate_rad_s,body_pitch_deg,"
+          "body_roll_deg,road_pitch_deg,velocity_yaw_deg,lever_arm_x_m,can_time_offset_s\n";
   for (int64_t i = 0; i < sim.frameCount(); ++i) {
     const Frame f = sim.render(i);
     char name[32];
@@ -76,10 +79,16 @@ bool writeDrive(const DriveSimulator& sim, const std::string& dir, std::string* 
     }
     timestamps += fileTime(f.t_ns) + "\n";
     const FrameTruth t = sim.truth(i);
-    char row[256];
-    std::snprintf(row, sizeof row, "%s,%.9f,%.9f,%.9f,%.6f,%.9f,%.9f\n", fileTime(t.t_ns).c_str(),
-                  t.mount.yaw_deg, t.mount.pitch_deg, t.mount.roll_deg, t.height_m, t.speed_m_s,
-                  t.yaw_rate_rad_s);
+    // The camera's velocity direction in the road frame below the vehicle (lever arm in curves).
+    const Eigen::Vector3d v_road = t.R_RoadToC.transpose() * t.velocity_C_m_s;
+    constexpr double kDeg = 180.0 / 3.14159265358979323846;
+    char row[384];
+    std::snprintf(row, sizeof row,
+                  "%s,%.9f,%.9f,%.9f,%.6f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%.6f,%.6f\n",
+                  fileTime(t.t_ns).c_str(), t.mount.yaw_deg, t.mount.pitch_deg, t.mount.roll_deg,
+                  t.height_m, t.speed_m_s, t.yaw_rate_rad_s, t.body_pitch_rad * kDeg,
+                  t.body_roll_rad * kDeg, t.road_pitch_rad * kDeg,
+                  std::atan2(v_road.y(), v_road.x()) * kDeg, t.lever_arm_x_m, t.can_time_offset_s);
     truth_csv += row;
   }
   if (!writeText(frames_dir / "timestamps.txt", timestamps, why)) return false;

@@ -16,8 +16,10 @@ inline constexpr int64_t kDriveEpochS = 1700000000;
 /// seconds, one per frame), intrinsics.yaml (OpenCV FileStorage: camera_matrix,
 /// distortion_coefficients, image_width, image_height), can.log (candump -l, interface vcan0,
 /// encoded with simVehicleDbcText()), vehicle.dbc, motion.csv (t,speed_m_s,yaw_rate_rad_s: the
-/// sensor samples) and truth.csv (per frame: t, mounting yaw/pitch/roll in degrees, height,
-/// true speed and yaw rate). False with *why naming the file on the first failure.
+/// sensor samples, on the CAN clock) and truth.csv (per frame: t, mounting yaw/pitch/roll in
+/// degrees, height, true rear-axle speed and yaw rate, body pitch/roll and road pitch in degrees,
+/// the camera's velocity direction vs the heading in degrees, lever arm, CAN time offset). False
+/// with *why naming the file on the first failure.
 bool writeDrive(const DriveSimulator& simulator, const std::string& dir, std::string* why);
 
 }  // namespace vcalib::sim

@@ -1,4 +1,4 @@
-// Scenario validation and the preset front, side and rear camera scenarios.
+// Scenario validation and the preset scenarios: front, side, rear and real-car motion.
 #include <cmath>
 #include <string>
 
@@ -51,6 +51,27 @@ bool Scenario::isValid(std::string* why) const {
       !finite(yaw_rate_noise_rad_s))
     return fail("sensor noise values must be >= 0");
   if (!(can_rate_hz > 0) || !finite(can_rate_hz)) return fail("can_rate_hz must be positive");
+  // Real-car motion and road.
+  auto inRange = [&](double v, double lo, double hi, const char* name) {
+    if (finite(v) && v >= lo && v <= hi) return true;
+    fail(std::string(name) + " must be in [" + std::to_string(lo) + ", " + std::to_string(hi) +
+         "]");
+    return false;
+  };
+  if (!inRange(body_pitch_rate_rms_rad_s, 0.0, 0.2, "body_pitch_rate_rms_rad_s") ||
+      !inRange(body_roll_rate_rms_rad_s, 0.0, 0.2, "body_roll_rate_rms_rad_s") ||
+      !inRange(bump_pitch_rate_rad_s, 0.0, 0.5, "bump_pitch_rate_rad_s") ||
+      !inRange(bump_interval_s, 0.1, 1e6, "bump_interval_s") ||
+      !inRange(roll_gradient_rad_per_m_s2, 0.0, 0.05, "roll_gradient_rad_per_m_s2") ||
+      !inRange(yaw_rate_transition_s, 0.0, 60.0, "yaw_rate_transition_s") ||
+      !inRange(road_vertical_curvature_1_m, 0.0, 0.002, "road_vertical_curvature_1_m") ||
+      !inRange(lever_arm_x_m, -10.0, 10.0, "lever_arm_x_m") ||
+      !inRange(can_time_offset_s, -1.0, 1.0, "can_time_offset_s"))
+    return false;
+  if ((road_follows_path || road_vertical_curvature_1_m > 0) && !other_vehicles.empty())
+    return fail(
+        "other_vehicles stand on a straight plane road: not with road_follows_path or "
+        "road_vertical_curvature_1_m");
   return true;
 }
 
@@ -97,10 +118,43 @@ Scenario rearCameraScenario(int width, int height) {
   return s;
 }
 
+Scenario realFrontScenario(int width, int height) {
+  constexpr double kDeg = M_PI / 180.0;
+  Scenario s = frontCameraScenario(width, height);
+  // 30 s: straight parts and curves of 1-3 deg/s both ways, gentle speed changes (rear axle).
+  s.motion = {
+      MotionSegment{4.0, 14.0, 14.0, 0.0},         MotionSegment{5.0, 14.0, 13.0, 1.6 * kDeg},
+      MotionSegment{3.0, 13.0, 13.0, 0.2 * kDeg},  MotionSegment{3.5, 13.0, 13.0, -2.6 * kDeg},
+      MotionSegment{2.5, 13.0, 14.5, 0.0},         MotionSegment{4.0, 14.5, 14.5, 1.1 * kDeg},
+      MotionSegment{3.0, 14.5, 14.5, -0.3 * kDeg}, MotionSegment{5.0, 14.5, 13.5, -1.4 * kDeg}};
+  s.yaw_rate_transition_s = 1.5;
+  s.yaw_wander_rad_s = 0.3 * kDeg;
+  s.body_pitch_amplitude_rad = 0.0;
+  s.body_roll_amplitude_rad = 0.0;
+  s.body_pitch_rate_rms_rad_s = 0.85 * kDeg;
+  s.body_roll_rate_rms_rad_s = 0.7 * kDeg;
+  s.bump_pitch_rate_rad_s = 4.5 * kDeg;
+  s.bump_interval_s = 4.0;
+  s.roll_gradient_rad_per_m_s2 = 4.0 * kDeg / 9.81;
+  s.road_vertical_curvature_1_m = 1.0 * kDeg / 50.0;
+  s.road_follows_path = true;
+  s.tree_shadows = true;
+  s.lever_arm_x_m = 1.7;
+  s.can_time_offset_s = 0.02;
+  return s;
+}
+
 Scenario scenarioByName(const std::string& name, int width, int height) {
   if (name == "side") return sideCameraScenario(width, height);
   if (name == "rear") return rearCameraScenario(width, height);
+  if (name == "real" || name == "front_real") return realFrontScenario(width, height);
   return frontCameraScenario(width, height);
+}
+
+bool isScenarioName(const std::string& name) {
+  for (const char* n : {"front", "side", "rear", "real", "front_real"})
+    if (name == n) return true;
+  return false;
 }
 
 }  // namespace vcalib::sim

@@ -15,6 +15,7 @@
 #include "drivers/log.h"
 #include "drivers/sim/motion_profile.h"
 #include "drivers/sim/random.h"
+#include "drivers/sim/road_shape.h"
 #include "drivers/sim/texture.h"
 
 namespace vcalib::sim {
@@ -57,6 +58,12 @@ constexpr std::array<Blob, 5> kShadows{{{7.0f, -0.8f, 2.2f, 1.3f},
                                         {1.0f, -3.4f, 1.4f, 0.9f},
                                         {13.0f, 2.5f, 3.0f, 1.5f}}};
 constexpr float kShadowDepth = 0.45f, kShadowSoftness = 0.15f;
+
+// Tree shadows: up to kTreesPerCell soft ellipses per kTreeCellM of road, fixed in the world
+// (lateral position relative to the road's centreline).
+constexpr float kTreeCellM = 6.0f;
+constexpr int kTreesPerCell = 2;
+constexpr float kTreeShadowDepth = 0.5f, kTreeShadowSoftness = 0.4f;
 
 // 4096 quantiles of the standard normal distribution, for fast seeded pixel noise.
 const std::array<float, 4096>& gaussianTable() {
@@ -123,6 +130,25 @@ struct Hit {
   const Box* box;
   int axis;  // vehicle: face normal axis
   float dx, dy, dz, n2;
+  float road_cos;  // curved road: -(d . road normal), for the footprint
+  float wall_z;    // wall: height of the hit above the road
+  float wall_cos;  // curved walls: |d . wall normal|, for the footprint
+};
+
+// Smallest positive root of a s^2 + b s + c = 0 (a may be 0), or -1 when there is none.
+inline float smallestPositiveRoot(float a, float b, float c) {
+  if (std::abs(a) < 1e-12f) return b != 0.0f && -c / b > 0.0f ? -c / b : -1.0f;
+  const float disc = b * b - 4.0f * a * c;
+  if (disc < 0.0f) return -1.0f;
+  const float q = -0.5f * (b + std::copysign(std::sqrt(disc), b));
+  const float r1 = q / a, r2 = q != 0.0f ? c / q : -1.0f;
+  const float lo = std::min(r1, r2), hi = std::max(r1, r2);
+  return lo > 0.0f ? lo : (hi > 0.0f ? hi : -1.0f);
+}
+
+// A tree shadow: centre (x from the road table's origin, lateral from the centreline), semi-axes.
+struct TreeShadow {
+  float x, y, ax, ay;
 };
 
 // Same surface (no geometric edge between the two hits).
@@ -162,6 +188,7 @@ struct DriveSimulator::Impl {
 
   /// World -> camera rotation and camera centre at time t_s.
   void pose(double t_s, Eigen::Matrix3d* R_WtoC, Eigen::Vector3d* C_W, FrameTruth* truth) const;
+  FrameTruth truthAtNs(int64_t t_ns) const;
   void renderInto(double t_s, uint64_t index, cv::Mat* out) const;
 
   Scenario scenario;
@@ -175,6 +202,9 @@ struct DriveSimulator::Impl {
   std::vector<float> corner_rays;  // the same per pixel corner ((W + 1) x (H + 1))
   float alpha2 = 0.0f;             // squared angular size of a sub-sample
   std::array<std::array<float, kPanels>, 2> panel_height{}, panel_grey{};
+  std::unique_ptr<RoadShape> road;
+  std::vector<std::array<TreeShadow, kTreesPerCell>> trees;  // per kTreeCellM from the origin
+  std::vector<int> tree_count;
 };
 
 DriveSimulator::DriveSimulator(const Scenario& scenario) : impl_(std::make_unique<Impl>(scenario)) {
@@ -195,6 +225,24 @@ DriveSimulator::DriveSimulator(const Scenario& scenario) : impl_(std::make_uniqu
       m.panel_height[side][i] = gap ? 0.0f : static_cast<float>(rng.uniform(2.5, 7.0));
       m.panel_grey[side][i] = static_cast<float>(rng.uniform(70.0, 170.0));
     }
+  m.road = std::make_unique<RoadShape>(scenario, *m.profile, kFarM + 100.0);
+  if (scenario.tree_shadows) {
+    Rng trees(streamSeed(scenario.seed, 13, 0));
+    const size_t cells = static_cast<size_t>(m.road->lengthM() / kTreeCellM) + 1;
+    m.trees.resize(cells);
+    m.tree_count.resize(cells);
+    for (size_t c = 0; c < cells; ++c) {
+      for (int k = 0; k < kTreesPerCell; ++k) {
+        if (trees.uniform() < 0.35) continue;  // a gap between the trees
+        TreeShadow t;
+        t.x = static_cast<float>((static_cast<double>(c) + trees.uniform()) * kTreeCellM);
+        t.y = static_cast<float>(trees.uniform(-7.0, 7.0));
+        t.ax = static_cast<float>(trees.uniform(1.2, 3.5));
+        t.ay = static_cast<float>(trees.uniform(1.0, 2.8));
+        m.trees[c][static_cast<size_t>(m.tree_count[c]++)] = t;
+      }
+    }
+  }
 
   const CameraModel& cam = scenario.camera;
   const int ss = scenario.supersampling;
@@ -272,29 +320,86 @@ void DriveSimulator::Impl::pose(double t_s, Eigen::Matrix3d* R_WtoC, Eigen::Vect
        Eigen::AngleAxisd(v.body_roll_rad, Eigen::Vector3d::UnitX()))
           .toRotationMatrix();
   const Eigen::Matrix3d R_RoadToC = R_VtoC * R_BodyToRoad.transpose();
-  *R_WtoC = R_RoadToC * rotZ(v.heading_rad).transpose();
-  *C_W = Eigen::Vector3d(v.x_m, v.y_m, scenario.mounting.height_m);
+  // The road frame below the vehicle: heading about world z, tilted onto the road's tangent
+  // plane when the road is not flat (forward along the heading, up along the normal).
+  Eigen::Matrix3d R_RoadToW = rotZ(v.heading_rad);
+  const double h = scenario.mounting.height_m;
+  double ground_z = 0.0, g1 = 0.0;
+  if (road->curvedHeight()) {
+    ground_z = road->height(v.x_m);
+    g1 = road->slope(v.x_m);
+    const double c = std::cos(v.heading_rad), sn = std::sin(v.heading_rad);
+    const Eigen::Vector3d forward = Eigen::Vector3d(c, sn, g1 * c).normalized();
+    const Eigen::Vector3d up = Eigen::Vector3d(-g1, 0.0, 1.0).normalized();
+    R_RoadToW << forward, up.cross(forward), up;
+  }
+  *R_WtoC = R_RoadToC * R_RoadToW.transpose();
+  *C_W = Eigen::Vector3d(v.x_m, v.y_m, ground_z) + h * R_RoadToW.col(2);
   if (truth) {
     truth->R_VtoC = R_VtoC;
     truth->mount = a;
     truth->R_RoadToC = R_RoadToC;
-    truth->height_m = scenario.mounting.height_m;
+    truth->height_m = h;
     truth->speed_m_s = v.speed_m_s;
     truth->yaw_rate_rad_s = v.yaw_rate_rad_s;
     truth->accel_m_s2 = v.accel_m_s2;
-    truth->position_W = Eigen::Vector3d(v.x_m, v.y_m, 0.0);
+    truth->position_W = Eigen::Vector3d(v.x_m, v.y_m, ground_z);
     truth->heading_rad = v.heading_rad;
+    truth->R_WtoC = *R_WtoC;
+    truth->C_W = *C_W;
+    truth->R_VtoW = R_RoadToW * R_BodyToRoad;
+    truth->body_pitch_rad = v.body_pitch_rad;
+    truth->body_roll_rad = v.body_roll_rad;
+    truth->road_pitch_rad = -std::atan(g1 * std::cos(v.heading_rad));
+    // C = O + h n(x): dC/dt = dO/dt + h (dn/dx) vx, dn/dx = g'' (-1, 0, -g') / (1 + g'^2)^1.5.
+    const double vx = v.vx_m_s, g2 = road->curvature(v.x_m);
+    const double k = h * g2 * vx / std::pow(1.0 + g1 * g1, 1.5);
+    const Eigen::Vector3d vel_W(vx - k, v.vy_m_s, g1 * vx - k * g1);
+    truth->velocity_C_m_s = *R_WtoC * vel_W;
+    truth->lever_arm_x_m = scenario.lever_arm_x_m;
+    truth->can_time_offset_s = scenario.can_time_offset_s;
   }
 }
 
-FrameTruth DriveSimulator::truth(int64_t index) const {
+FrameTruth DriveSimulator::Impl::truthAtNs(int64_t t_ns) const {
   FrameTruth t;
-  if (!impl_->valid) return t;
-  t.t_ns = std::llround(static_cast<double>(index) * 1e9 / impl_->scenario.fps);
+  if (!valid) return t;
+  t.t_ns = t_ns;
   Eigen::Matrix3d R;
   Eigen::Vector3d C;
-  impl_->pose(static_cast<double>(t.t_ns) * 1e-9, &R, &C, &t);
+  pose(static_cast<double>(t_ns) * 1e-9, &R, &C, &t);
   return t;
+}
+
+FrameTruth DriveSimulator::truth(int64_t index) const {
+  return impl_->truthAtNs(std::llround(static_cast<double>(index) * 1e9 / impl_->scenario.fps));
+}
+
+FrameTruth DriveSimulator::truthAt(double t_s) const {
+  return impl_->truthAtNs(std::llround(t_s * 1e9));
+}
+
+PairTruth DriveSimulator::pairTruth(int64_t a, int64_t b) const {
+  PairTruth p;
+  if (!impl_->valid) return p;
+  const FrameTruth ta = truth(a), tb = truth(b);
+  p.t0_ns = ta.t_ns;
+  p.t1_ns = tb.t_ns;
+  p.R_AtoB = tb.R_WtoC * ta.R_WtoC.transpose();
+  p.t_B = -tb.R_WtoC * (tb.C_W - ta.C_W);
+  p.baseline_m = (tb.C_W - ta.C_W).norm();
+  const FrameTruth mid = truthAt(0.5 * static_cast<double>(ta.t_ns + tb.t_ns) * 1e-9);
+  if (mid.velocity_C_m_s.norm() > 0.0) p.t_c_mid = -mid.velocity_C_m_s.normalized();
+  const double dt_s = static_cast<double>(tb.t_ns - ta.t_ns) * 1e-9;
+  if (dt_s != 0.0) {
+    const Eigen::AngleAxisd r(ta.R_VtoW.transpose() * tb.R_VtoW);
+    p.rate_V_rad_s = r.axis() * r.angle() / dt_s;
+  }
+  return p;
+}
+
+double DriveSimulator::roadHeightM(double x_m) const {
+  return impl_->valid ? impl_->road->height(x_m) : 0.0;
 }
 
 Frame DriveSimulator::render(int64_t index) const {
@@ -339,6 +444,23 @@ void DriveSimulator::Impl::renderInto(double t_s, uint64_t index, cv::Mat* out) 
   const bool between_walls = wall_rel[0] > 0.0f && wall_rel[1] < 0.0f;
   const float cos_h = static_cast<float>(std::cos(profile->at(t_s).heading_rad));
   const float sin_h = static_cast<float>(std::sin(profile->at(t_s).heading_rad));
+  // Curved road (height and/or plan): the local quadratic of the height and of the centreline at
+  // the camera's x gives the first guess of each intersection, Newton steps on the tables
+  // (RoadShape) refine it. All lengths relative to the camera centre; x in table steps.
+  const RoadShape& rs = *this->road;
+  const bool curved_height = rs.curvedHeight(), curved_plan = rs.curvedPlan();
+  const float inv_step = static_cast<float>(1.0 / RoadShape::kStepM);
+  const float i0 = static_cast<float>(rs.index(C.x()));
+  const float cam_z = static_cast<float>(C.z());
+  const float g0 = rs.heightAt(i0), g1 = static_cast<float>(rs.slope(C.x()));
+  const float g2 = static_cast<float>(rs.curvature(C.x()));
+  constexpr float kCentreDiffM = 4.0f;
+  const float c_minus = rs.centreAt(i0 - kCentreDiffM * inv_step);
+  const float c0 = rs.centreAt(i0), c_plus = rs.centreAt(i0 + kCentreDiffM * inv_step);
+  const float c1 = (c_plus - c_minus) / (2.0f * kCentreDiffM);
+  const float c2 = (c_plus - 2.0f * c0 + c_minus) / (kCentreDiffM * kCentreDiffM);
+  const float wall_offset[2] = {kWallLeftYM, kWallRightYM};
+  const bool trees = !this->trees.empty();
 
   // Other vehicles of this frame.
   std::vector<Box> boxes;
@@ -386,8 +508,24 @@ void DriveSimulator::Impl::renderInto(double t_s, uint64_t index, cv::Mat* out) 
     const float n2 = u * u + v * v + 1.0f;
     float best = kFarM;
     int kind = 0;  // 0 sky, 1 road, 2 wall, 3 vehicle
-    float s_road = 0.0f;
-    if (dz < 0.0f) {
+    float s_road = 0.0f, road_cos = -dz;
+    if (curved_height) {
+      // cam_z + s dz = height(x + s dx): quadratic model, then Newton on the table.
+      float s = smallestPositiveRoot(-0.5f * g2 * dx * dx, dz - g1 * dx, cam_z - g0);
+      for (int it = 0; it < 2 && s > 0.0f; ++it) {
+        float slope;
+        const float f = cam_z + s * dz - rs.heightAt(i0 + s * dx * inv_step, &slope);
+        road_cos = -(dz - slope * inv_step * dx);
+        if (!(road_cos > 0.0f)) break;
+        s = std::clamp(s + f / road_cos, 0.5f * s, 2.0f * s);
+      }
+      if (s > 0.0f && s * s * n2 < kFarM * kFarM && road_cos > 0.0f) {
+        s_road = best = s;
+        kind = 1;
+      } else if (dz < 0.0f) {
+        kind = 4;  // road beyond kFarM (or beyond a crest): its mean
+      }
+    } else if (dz < 0.0f) {
       s_road = -h / dz;
       if (s_road * s_road * n2 < kFarM * kFarM) {
         best = s_road;
@@ -397,16 +535,30 @@ void DriveSimulator::Impl::renderInto(double t_s, uint64_t index, cv::Mat* out) 
       }
     }
     int wall_side = 0;
-    float wall_panel_x = 0.0f;
-    // Between the walls, a ray that meets the road between them meets no wall first.
-    const bool road_before_walls =
-        kind == 1 && between_walls && s_road * dy < wall_rel[0] && s_road * dy > wall_rel[1];
-    if (walls && dy != 0.0f && !road_before_walls) {
+    float wall_panel_x = 0.0f, wall_z = 0.0f, wall_cos = 0.0f;
+    // Between straight walls, a ray that meets the road between them meets no wall first.
+    const bool road_before_walls = kind == 1 && between_walls && !curved_plan &&
+                                   s_road * dy < wall_rel[0] && s_road * dy > wall_rel[1];
+    if (walls && (dy != 0.0f || curved_plan) && !road_before_walls) {
       const float inv_dy = 1.0f / dy;
       for (int side = 0; side < 2; ++side) {
-        const float s = wall_rel[side] * inv_dy;
+        float s = wall_rel[side] * inv_dy, w_cos = 0.0f;
+        if (curved_plan) {
+          // cam_y + s dy = centre(x + s dx) + offset: quadratic model, then Newton.
+          s = smallestPositiveRoot(-0.5f * c2 * dx * dx, dy - c1 * dx,
+                                   cam_y - c0 - wall_offset[side]);
+          for (int it = 0; it < 2 && s > 0.0f; ++it) {
+            float slope;
+            const float f =
+                cam_y + s * dy - rs.centreAt(i0 + s * dx * inv_step, &slope) - wall_offset[side];
+            w_cos = dy - slope * inv_step * dx;
+            if (std::abs(w_cos) < 1e-6f) break;
+            s = std::clamp(s - f / w_cos, 0.5f * s, 2.0f * s);
+          }
+        }
         if (!(s > 0.0f) || s >= best || s * s * n2 > kFarM * kFarM) continue;
-        const float z = h + s * dz;
+        const float z =
+            curved_height ? cam_z + s * dz - rs.heightAt(i0 + s * dx * inv_step) : h + s * dz;
         const float px = wall_x0 + s * dx;
         const int panel = floorInt(px * (1.0f / kPanelM)) & (kPanels - 1);
         if (z >= 0.0f && z < panel_height[side][static_cast<size_t>(panel)]) {
@@ -414,6 +566,8 @@ void DriveSimulator::Impl::renderInto(double t_s, uint64_t index, cv::Mat* out) 
           kind = 2;
           wall_side = side;
           wall_panel_x = px;
+          wall_z = z;
+          wall_cos = std::abs(w_cos);
         }
       }
     }
@@ -438,7 +592,8 @@ void DriveSimulator::Impl::renderInto(double t_s, uint64_t index, cv::Mat* out) 
         hit_axis = axis;
       }
     }
-    *hit = Hit{kind, best, s_road, wall_side, wall_panel_x, hit_box, hit_axis, dx, dy, dz, n2};
+    *hit = Hit{kind, best, s_road, wall_side, wall_panel_x, hit_box, hit_axis,
+               dx,   dy,   dz,     n2,        road_cos,     wall_z,  wall_cos};
   };
 
   // Grey of the surface hit, filtered over a footprint of angular size sqrt(a2).
@@ -453,7 +608,9 @@ void DriveSimulator::Impl::renderInto(double t_s, uint64_t index, cv::Mat* out) 
       case 1: {
         const float lx = s_road * dx, ly = s_road * dy;
         const float inv_dz = 1.0f / -dz;
-        const float f2 = h2a2 * n2 * std::sqrt(n2) * inv_dz * inv_dz * inv_dz;  // footprint, m^2
+        const float f2 = curved_height  // footprint, m^2
+                             ? s_road * s_road * a2 * n2 * std::sqrt(n2) / hit.road_cos
+                             : h2a2 * n2 * std::sqrt(n2) * inv_dz * inv_dz * inv_dz;
         const float level = 0.5f * fastLog2(f2) - log2_road_texel;
         const float fine =
             road.sample((road_u0 + ly) * inv_road_texel, (road_v0 + lx) * inv_road_texel, level);
@@ -463,7 +620,9 @@ void DriveSimulator::Impl::renderInto(double t_s, uint64_t index, cv::Mat* out) 
         float g =
             kRoadGrey + kRoadGrainGain * (fine - 128.0f) + kRoadBlotchGain * (coarse - 128.0f);
         const float fm = std::max(std::sqrt(f2), 1e-3f);
-        const float wy = cam_y + ly;
+        const float ix = i0 + lx * inv_step;  // table index of the hit
+        // Lateral position: world y, or from the centreline on a curved road.
+        const float wy = curved_plan ? cam_y + ly - rs.centreAt(ix) : cam_y + ly;
         for (const LaneLine& line : kLaneLines) {
           if (std::abs(wy - line.y_m) > 0.5f * (kLineWidthM + fm)) continue;
           float cov =
@@ -487,14 +646,31 @@ void DriveSimulator::Impl::renderInto(double t_s, uint64_t index, cv::Mat* out) 
             g *= 1.0f - kShadowDepth * inside;
           }
         }
+        if (trees) {
+          const float xm = ix * static_cast<float>(RoadShape::kStepM);
+          const int cell = floorInt(xm * (1.0f / kTreeCellM));
+          for (int c = std::max(0, cell - 1);
+               c <= cell + 1 && c < static_cast<int>(tree_count.size()); ++c)
+            for (int k = 0; k < tree_count[static_cast<size_t>(c)]; ++k) {
+              const TreeShadow& t = this->trees[static_cast<size_t>(c)][static_cast<size_t>(k)];
+              const float ex = (xm - t.x) / t.ax, ey = (wy - t.y) / t.ay;
+              const float q = ex * ex + ey * ey;
+              if (q > 2.0f) continue;
+              const float inside =
+                  std::clamp((1.0f - std::sqrt(q)) / kTreeShadowSoftness + 0.5f, 0.0f, 1.0f);
+              g *= 1.0f - kTreeShadowDepth * inside;
+            }
+        }
         return g;
       }
       case 2: {
         const float s = best;
-        const float z = h + s * dz;
+        const float z = hit.wall_z;
         const float rel = wall_rel[wall_side];
         const float ady = std::abs(dy);
-        const float f2 = rel * rel * a2 * n2 * std::sqrt(n2) / (ady * ady * ady);
+        const float f2 = curved_plan
+                             ? s * s * a2 * n2 * std::sqrt(n2) / std::max(hit.wall_cos, 1e-6f)
+                             : rel * rel * a2 * n2 * std::sqrt(n2) / (ady * ady * ady);
         const float level = 0.5f * fastLog2(f2) - log2_wall_texel;
         const float fine =
             road.sample((wall_u0 + s * dx) * (1.0f / kWallTexelM), z * (1.0f / kWallTexelM), level);
@@ -610,14 +786,17 @@ std::vector<VehicleSample> DriveSimulator::vehicleSamples(int64_t t0_ns, int64_t
   if (!impl_->valid) return out;
   const Scenario& sc = impl_->scenario;
   const double period_ns = 1e9 / sc.can_rate_hz;
-  const int64_t end_ns = std::min(t1_ns, static_cast<int64_t>(std::floor(durationS() * 1e9)) + 1);
+  // Stamps on the CAN clock: a sample stamped t describes the instant t - offset.
+  const double offset_s = sc.can_time_offset_s;
+  const int64_t end_ns = std::min(
+      t1_ns, static_cast<int64_t>(std::floor((durationS() + std::max(0.0, offset_s)) * 1e9)) + 1);
   int64_t k = std::max<int64_t>(
       0, static_cast<int64_t>(std::ceil(static_cast<double>(t0_ns) / period_ns)) - 1);
   for (;; ++k) {
     const int64_t t_ns = std::llround(static_cast<double>(k) * period_ns);
     if (t_ns >= end_ns) break;
     if (t_ns < t0_ns) continue;
-    const VehicleState v = impl_->profile->at(static_cast<double>(t_ns) * 1e-9);
+    const VehicleState v = impl_->profile->at(static_cast<double>(t_ns) * 1e-9 - offset_s);
     Rng rng(streamSeed(sc.seed, 3, static_cast<uint64_t>(k)));
     VehicleSample s;
     s.t_ns = t_ns;

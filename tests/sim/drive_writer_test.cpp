@@ -73,11 +73,13 @@ TEST(DriveWriter, WritesFramesTimestampsIntrinsicsCanMotionAndTruth) {
 
   const std::vector<std::string> truth = lines(dir + "/truth.csv");
   ASSERT_EQ(truth.size(), 4u);
-  EXPECT_EQ(truth[0], "t,yaw_deg,pitch_deg,roll_deg,height_m,speed_m_s,yaw_rate_rad_s");
+  EXPECT_EQ(truth[0],
+            "t,yaw_deg,pitch_deg,roll_deg,height_m,speed_m_s,yaw_rate_rad_s,body_pitch_deg,"
+            "body_roll_deg,road_pitch_deg,velocity_yaw_deg,lever_arm_x_m,can_time_offset_s");
   std::stringstream row(truth[2]);
   std::vector<double> v;
   for (std::string cell; std::getline(row, cell, ',');) v.push_back(std::stod(cell));
-  ASSERT_EQ(v.size(), 7u);
+  ASSERT_EQ(v.size(), 13u);
   EXPECT_NEAR(v[0], 1700000000.1, 1e-6);
   EXPECT_DOUBLE_EQ(v[2], 5.0);    // pitch
   EXPECT_DOUBLE_EQ(v[4], 1.4);    // height
