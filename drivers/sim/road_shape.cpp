@@ -55,6 +55,11 @@ RoadShape::RoadShape(const Scenario& scenario, const MotionProfile& profile, dou
     }
     centre_[i] = static_cast<float>(y);
   }
+  for (size_t i = 1; i + 1 < centre_.size(); ++i)
+    max_centre_curvature_ =
+        std::max(max_centre_curvature_,
+                 std::abs(static_cast<double>(centre_[i + 1]) - 2.0 * centre_[i] + centre_[i - 1]) /
+                     (kStepM * kStepM));
 }
 
 double RoadShape::height(double x_m) const {
@@ -75,16 +80,6 @@ double RoadShape::curvature(double x_m) const {
   for (const Wave& w : waves_)
     c -= w.amplitude_m * w.k_rad_m * w.k_rad_m * std::sin(w.k_rad_m * x_m + w.phase_rad);
   return c;
-}
-
-float RoadShape::lookup(const std::vector<float>& t, float i, float* slope_out) {
-  const float top = static_cast<float>(t.size() - 2);
-  const float c = std::clamp(i, 0.0f, top);
-  const size_t j = static_cast<size_t>(c);
-  const float f = c - static_cast<float>(j);
-  const float d = t[j + 1] - t[j];
-  if (slope_out) *slope_out = d;
-  return t[j] + f * d;
 }
 
 }  // namespace vcalib::sim

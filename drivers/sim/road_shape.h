@@ -1,6 +1,8 @@
 // The road of a simulated drive: its height profile and the centreline its lanes and walls follow.
 #pragma once
 
+#include <algorithm>
+#include <cstddef>
 #include <vector>
 
 #include "drivers/sim/motion_profile.h"
@@ -34,6 +36,8 @@ class RoadShape {
   float centreAt(float i, float* slope_out = nullptr) const {
     return lookup(centre_, i, slope_out);
   }
+  /// Largest |d2y/dx2| of the centreline table, 1/m (bounds its distance from any chord).
+  double maxCentreCurvature() const { return max_centre_curvature_; }
   /// Length of the tables along world x, m (from the table's origin, index 0).
   double lengthM() const { return static_cast<double>(height_.size() - 1) * kStepM; }
   /// Table index (float, may be outside the table) of world x.
@@ -43,11 +47,18 @@ class RoadShape {
   struct Wave {
     double amplitude_m, k_rad_m, phase_rad;
   };
-  static float lookup(const std::vector<float>& t, float i, float* slope_out);
+  static float lookup(const std::vector<float>& t, float i, float* slope_out) {
+    const float c = std::clamp(i, 0.0f, static_cast<float>(t.size() - 2));
+    const size_t j = static_cast<size_t>(c);
+    const float d = t[j + 1] - t[j];
+    if (slope_out) *slope_out = d;
+    return t[j] + (c - static_cast<float>(j)) * d;
+  }
 
   std::vector<Wave> waves_;
   bool curved_plan_ = false;
   double x0_m_ = 0.0;
+  double max_centre_curvature_ = 0.0;
   std::vector<float> height_, centre_;
 };
 

@@ -131,9 +131,14 @@ struct Hit {
   int axis;  // vehicle: face normal axis
   float dx, dy, dz, n2;
   float road_cos;  // curved road: -(d . road normal), for the footprint
+  float road_lat;  // curved road: lateral position from the centreline
   float wall_z;    // wall: height of the hit above the road
   float wall_cos;  // curved walls: |d . wall normal|, for the footprint
 };
+
+// Newton steps after the quadratic first guess of a curved road's or wall's intersection (the
+// guess is within centimetres up to ~30 m; one step leaves micrometres).
+constexpr int kNewtonSteps = 1;
 
 // Smallest positive root of a s^2 + b s + c = 0 (a may be 0), or -1 when there is none.
 inline float smallestPositiveRoot(float a, float b, float c) {
@@ -460,6 +465,8 @@ void DriveSimulator::Impl::renderInto(double t_s, uint64_t index, cv::Mat* out) 
   const float c1 = (c_plus - c_minus) / (2.0f * kCentreDiffM);
   const float c2 = (c_plus - 2.0f * c0 + c_minus) / (kCentreDiffM * kCentreDiffM);
   const float wall_offset[2] = {kWallLeftYM, kWallRightYM};
+  const float cam_lat = cam_y - c0;  // the camera's lateral position on a curved road
+  const float kappa_8 = static_cast<float>(rs.maxCentreCurvature() / 8.0);
   const bool trees = !this->trees.empty();
 
   // Other vehicles of this frame.
@@ -512,7 +519,7 @@ void DriveSimulator::Impl::renderInto(double t_s, uint64_t index, cv::Mat* out) 
     if (curved_height) {
       // cam_z + s dz = height(x + s dx): quadratic model, then Newton on the table.
       float s = smallestPositiveRoot(-0.5f * g2 * dx * dx, dz - g1 * dx, cam_z - g0);
-      for (int it = 0; it < 2 && s > 0.0f; ++it) {
+      for (int it = 0; it < kNewtonSteps && s > 0.0f; ++it) {
         float slope;
         const float f = cam_z + s * dz - rs.heightAt(i0 + s * dx * inv_step, &slope);
         road_cos = -(dz - slope * inv_step * dx);
@@ -536,9 +543,19 @@ void DriveSimulator::Impl::renderInto(double t_s, uint64_t index, cv::Mat* out) 
     }
     int wall_side = 0;
     float wall_panel_x = 0.0f, wall_z = 0.0f, wall_cos = 0.0f;
-    // Between straight walls, a ray that meets the road between them meets no wall first.
-    const bool road_before_walls = kind == 1 && between_walls && !curved_plan &&
-                                   s_road * dy < wall_rel[0] && s_road * dy > wall_rel[1];
+    // Between straight walls, a ray that meets the road between them meets no wall first. On a
+    // curved road the same holds when the ground segment from the camera to the road point stays
+    // between the walls: the centreline is at most kappa L^2 / 8 from the segment's chord.
+    bool road_before_walls = kind == 1 && between_walls && !curved_plan &&
+                             s_road * dy < wall_rel[0] && s_road * dy > wall_rel[1];
+    float lat = 0.0f;  // curved road: the road point's lateral position from the centreline
+    if (kind == 1 && curved_plan)
+      lat = cam_y + s_road * dy - rs.centreAt(i0 + s_road * dx * inv_step);
+    if (kind == 1 && curved_plan && walls) {
+      const float margin = kappa_8 * s_road * s_road * (dx * dx + dy * dy);
+      road_before_walls = std::max(lat, cam_lat) + margin < kWallLeftYM &&
+                          std::min(lat, cam_lat) - margin > kWallRightYM;
+    }
     if (walls && (dy != 0.0f || curved_plan) && !road_before_walls) {
       const float inv_dy = 1.0f / dy;
       for (int side = 0; side < 2; ++side) {
@@ -547,7 +564,7 @@ void DriveSimulator::Impl::renderInto(double t_s, uint64_t index, cv::Mat* out) 
           // cam_y + s dy = centre(x + s dx) + offset: quadratic model, then Newton.
           s = smallestPositiveRoot(-0.5f * c2 * dx * dx, dy - c1 * dx,
                                    cam_y - c0 - wall_offset[side]);
-          for (int it = 0; it < 2 && s > 0.0f; ++it) {
+          for (int it = 0; it < kNewtonSteps && s > 0.0f; ++it) {
             float slope;
             const float f =
                 cam_y + s * dy - rs.centreAt(i0 + s * dx * inv_step, &slope) - wall_offset[side];
@@ -592,8 +609,8 @@ void DriveSimulator::Impl::renderInto(double t_s, uint64_t index, cv::Mat* out) 
         hit_axis = axis;
       }
     }
-    *hit = Hit{kind, best, s_road, wall_side, wall_panel_x, hit_box, hit_axis,
-               dx,   dy,   dz,     n2,        road_cos,     wall_z,  wall_cos};
+    *hit = Hit{kind, best, s_road, wall_side, wall_panel_x, hit_box, hit_axis, dx,
+               dy,   dz,   n2,     road_cos,  lat,          wall_z,  wall_cos};
   };
 
   // Grey of the surface hit, filtered over a footprint of angular size sqrt(a2).
@@ -622,7 +639,7 @@ void DriveSimulator::Impl::renderInto(double t_s, uint64_t index, cv::Mat* out) 
         const float fm = std::max(std::sqrt(f2), 1e-3f);
         const float ix = i0 + lx * inv_step;  // table index of the hit
         // Lateral position: world y, or from the centreline on a curved road.
-        const float wy = curved_plan ? cam_y + ly - rs.centreAt(ix) : cam_y + ly;
+        const float wy = curved_plan ? hit.road_lat : cam_y + ly;
         for (const LaneLine& line : kLaneLines) {
           if (std::abs(wy - line.y_m) > 0.5f * (kLineWidthM + fm)) continue;
           float cov =
