@@ -228,6 +228,12 @@ std::vector<Case> cases(double seconds) {
   drift.mount_step_time_s = 20.0;
   drift.mount_step_delta = {0.0, 1.0, 0.0};
   out.push_back({"front_640_step", drift, true});
+
+  // Real-car motion (sim "real": body pitch/roll like KITTI's OXTS, curves, graded road, tree
+  // shadows, lever arm, CAN offset); its own 30 s motion profile.
+  Scenario real = vcalib::sim::realFrontScenario(640, 480);
+  real.odometer_scale = 1.01;
+  out.push_back({"front_640_real", real});
   return out;
 }
 
@@ -261,11 +267,12 @@ int main(int argc, char** argv) {
         return 2;
       }
     } else {
-      std::fprintf(stderr,
-                   "usage: %s [--seconds S] [--scenario front_640|left_640|rear_640|"
-                   "front_720_mix|front_640_step] [--no-baseline] [--tracker klt|bm|both] "
-                   "[--bm-refine N] [--bm-wide-radius N]\n",
-                   argv[0]);
+      std::fprintf(
+          stderr,
+          "usage: %s [--seconds S] [--scenario front_640|left_640|rear_640|"
+          "front_720_mix|front_640_step|front_640_real] [--no-baseline] [--tracker klt|bm|both] "
+          "[--bm-refine N] [--bm-wide-radius N]\n",
+          argv[0]);
       return 2;
     }
   }

@@ -194,7 +194,11 @@ struct DriveSimulator::Impl {
   /// World -> camera rotation and camera centre at time t_s.
   void pose(double t_s, Eigen::Matrix3d* R_WtoC, Eigen::Vector3d* C_W, FrameTruth* truth) const;
   FrameTruth truthAtNs(int64_t t_ns) const;
+  /// kRealRoad: the curved-road and tree-shadow code is compiled in (a separate instance keeps
+  /// the plane straight road as fast as before).
+  template <bool kRealRoad>
   void renderInto(double t_s, uint64_t index, cv::Mat* out) const;
+  bool real_road = false;  // any of road_vertical_curvature_1_m, road_follows_path, tree_shadows
 
   Scenario scenario;
   bool valid = false;
@@ -231,6 +235,7 @@ DriveSimulator::DriveSimulator(const Scenario& scenario) : impl_(std::make_uniqu
       m.panel_grey[side][i] = static_cast<float>(rng.uniform(70.0, 170.0));
     }
   m.road = std::make_unique<RoadShape>(scenario, *m.profile, kFarM + 100.0);
+  m.real_road = m.road->curvedHeight() || m.road->curvedPlan() || scenario.tree_shadows;
   if (scenario.tree_shadows) {
     Rng trees(streamSeed(scenario.seed, 13, 0));
     const size_t cells = static_cast<size_t>(m.road->lengthM() / kTreeCellM) + 1;
@@ -412,10 +417,15 @@ Frame DriveSimulator::render(int64_t index) const {
   if (!impl_->valid || index < 0 || index >= impl_->frames) return f;
   f.t_ns = std::llround(static_cast<double>(index) * 1e9 / impl_->scenario.fps);
   f.sequence = static_cast<uint64_t>(index);
-  impl_->renderInto(static_cast<double>(f.t_ns) * 1e-9, static_cast<uint64_t>(index), &f.gray);
+  const double t_s = static_cast<double>(f.t_ns) * 1e-9;
+  if (impl_->real_road)
+    impl_->renderInto<true>(t_s, static_cast<uint64_t>(index), &f.gray);
+  else
+    impl_->renderInto<false>(t_s, static_cast<uint64_t>(index), &f.gray);
   return f;
 }
 
+template <bool kRealRoad>
 void DriveSimulator::Impl::renderInto(double t_s, uint64_t index, cv::Mat* out) const {
   const Scenario& sc = scenario;
   const MipTexture& road = textures->road;
@@ -453,7 +463,8 @@ void DriveSimulator::Impl::renderInto(double t_s, uint64_t index, cv::Mat* out) 
   // the camera's x gives the first guess of each intersection, Newton steps on the tables
   // (RoadShape) refine it. All lengths relative to the camera centre; x in table steps.
   const RoadShape& rs = *this->road;
-  const bool curved_height = rs.curvedHeight(), curved_plan = rs.curvedPlan();
+  const bool curved_height = kRealRoad && rs.curvedHeight();
+  const bool curved_plan = kRealRoad && rs.curvedPlan();
   const float inv_step = static_cast<float>(1.0 / RoadShape::kStepM);
   const float i0 = static_cast<float>(rs.index(C.x()));
   const float cam_z = static_cast<float>(C.z());
@@ -467,7 +478,7 @@ void DriveSimulator::Impl::renderInto(double t_s, uint64_t index, cv::Mat* out) 
   const float wall_offset[2] = {kWallLeftYM, kWallRightYM};
   const float cam_lat = cam_y - c0;  // the camera's lateral position on a curved road
   const float kappa_8 = static_cast<float>(rs.maxCentreCurvature() / 8.0);
-  const bool trees = !this->trees.empty();
+  const bool trees = kRealRoad && !this->trees.empty();
 
   // Other vehicles of this frame.
   std::vector<Box> boxes;
