@@ -303,6 +303,37 @@ TEST(RealMotion, TreeShadowsAreFixedInTheWorld) {
   EXPECT_LT(diff / n, 0.03);
 }
 
+// GIVEN a straight drive without body motion or wander, and the "real" scenario
+// WHEN the per-pair truth is read
+// THEN on the straight drive the camera does not rotate and moves along R_e [-1,0,0] (t_c sign),
+// and on the real drive the pair's rotation in camera coordinates is the body rotation seen
+// through the mounting, the mid-time motion direction is within 0.05 deg of the pair's
+// baseline direction and at most 2 deg off the body's forward axis.
+TEST(RealMotion, PairTruthDescribesTheCameraMotion) {
+  Scenario quiet = frontCameraScenario(64, 48);
+  quiet.yaw_wander_rad_s = quiet.body_pitch_amplitude_rad = quiet.body_roll_amplitude_rad = 0.0;
+  const DriveSimulator straight(quiet);
+  const PairTruth q = straight.pairTruth(10, 11);
+  EXPECT_LT((q.R_AtoB - Eigen::Matrix3d::Identity()).norm(), 1e-9);
+  EXPECT_LT((q.t_c_mid + straight.truth(10).R_VtoC.col(0)).norm(), 1e-9);
+  EXPECT_NEAR(q.baseline_m, 15.0 / quiet.fps, 1e-6);
+
+  const DriveSimulator sim(scenarioByName("real", 64, 48));
+  double max_rate = 0.0;
+  for (int64_t a = 0; a + 1 < sim.frameCount(); a += 13) {
+    const PairTruth p = sim.pairTruth(a, a + 1);
+    const Eigen::Matrix3d R_VtoC = sim.truth(a).R_VtoC;
+    const double dt = static_cast<double>(p.t1_ns - p.t0_ns) * 1e-9;
+    const Eigen::Vector3d r = p.rate_V_rad_s * dt;
+    const Eigen::Matrix3d body = Eigen::AngleAxisd(r.norm(), r.normalized()).matrix();
+    EXPECT_LT((p.R_AtoB - R_VtoC * body.transpose() * R_VtoC.transpose()).norm(), 1e-9);
+    EXPECT_LT(std::acos(std::min(1.0, p.t_c_mid.dot(p.t_B.normalized()))), 0.05 * kDeg);
+    EXPECT_LT(std::acos(std::min(1.0, -p.t_c_mid.dot(R_VtoC.col(0)))), 2.0 * kDeg);
+    max_rate = std::max(max_rate, p.rate_V_rad_s.norm());
+  }
+  EXPECT_GT(max_rate, 1.0 * kDeg);  // the pairs do rotate
+}
+
 // GIVEN out-of-range real-motion options WHEN validated THEN each is refused naming its key.
 TEST(RealMotion, InvalidOptionsAreRefusedByName) {
   auto why = [](void (*edit)(Scenario*)) {
