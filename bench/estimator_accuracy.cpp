@@ -111,7 +111,7 @@ void report(const char* scenario, const char* estimator, const Result& r) {
 }
 
 void run(const Case& c, bool with_baseline, const std::vector<std::string>& trackers,
-         const vcalib::BlockMatchOptions& bm) {
+         const vcalib::BlockMatchOptions& bm, bool allow_curves) {
   vcalib::sim::DriveSimulator sim(c.scenario);
   if (!sim.valid()) {
     std::printf("| %-14s | scenario invalid |\n", c.name.c_str());
@@ -123,6 +123,7 @@ void run(const Case& c, bool with_baseline, const std::vector<std::string>& trac
   nominal.angles.roll_deg += 2.0;
   nominal.height_m *= 1.1;
   vcalib::CalibratorOptions options;
+  if (allow_curves) options.measurer.max_yaw_rate_rad_s = 0.1;  // 5.7 deg/s
   std::vector<Runner> runners;
   std::vector<std::string> names;
   for (const std::string& t : trackers) {
@@ -137,7 +138,8 @@ void run(const Case& c, bool with_baseline, const std::vector<std::string>& trac
     runners.push_back(
         {vcalib::makeOpenCvBaseline(c.scenario.camera, nominal, options), {}, {}, {}, {}});
   if (with_baseline) names.push_back("opencv");
-  const Gate gate;
+  Gate gate;
+  if (allow_curves) gate.max_yaw_rate_rad_s = 0.1;
   const double step_s = c.scenario.mount_step_time_s;
   vcalib::Frame prev = sim.render(0);
   for (int64_t i = 1; i < sim.frameCount(); ++i) {
@@ -243,6 +245,7 @@ int main(int argc, char** argv) {
   double seconds = 30.0;
   std::string only;
   bool baseline = true;
+  bool allow_curves = false;
   std::vector<std::string> trackers = {"klt"};  // --tracker: the epipolar stage's tracker
   vcalib::BlockMatchOptions bm;                 // --bm-refine N, --bm-wide-radius N (bm only)
   for (int i = 1; i < argc; ++i) {
@@ -250,6 +253,8 @@ int main(int argc, char** argv) {
       seconds = std::atof(argv[++i]);
     } else if (!std::strcmp(argv[i], "--scenario") && i + 1 < argc) {
       only = argv[++i];
+    } else if (!std::strcmp(argv[i], "--allow-curves")) {
+      allow_curves = true;  // gate and measurer: |yaw rate| <= 0.1 rad/s instead of 1 deg/s
     } else if (!std::strcmp(argv[i], "--no-baseline")) {
       baseline = false;
     } else if (!std::strcmp(argv[i], "--bm-refine") && i + 1 < argc) {
@@ -267,12 +272,12 @@ int main(int argc, char** argv) {
         return 2;
       }
     } else {
-      std::fprintf(
-          stderr,
-          "usage: %s [--seconds S] [--scenario front_640|left_640|rear_640|"
-          "front_720_mix|front_640_step|front_640_real] [--no-baseline] [--tracker klt|bm|both] "
-          "[--bm-refine N] [--bm-wide-radius N]\n",
-          argv[0]);
+      std::fprintf(stderr,
+                   "usage: %s [--seconds S] [--scenario front_640|left_640|rear_640|"
+                   "front_720_mix|front_640_step|front_640_real] [--allow-curves] [--no-baseline] "
+                   "[--tracker klt|bm|both] "
+                   "[--bm-refine N] [--bm-wide-radius N]\n",
+                   argv[0]);
       return 2;
     }
   }
@@ -301,6 +306,6 @@ int main(int argc, char** argv) {
               "ms/pair", "pairs", "final status");
   std::printf("|%s|\n", std::string(114, '-').c_str());
   for (const Case& c : cases(seconds))
-    if (only.empty() || only == c.name) run(c, baseline, trackers, bm);
+    if (only.empty() || only == c.name) run(c, baseline, trackers, bm, allow_curves);
   return 0;
 }

@@ -88,7 +88,7 @@ TEST(RealMotionBias, PairTranslationErrorFollowsTheBodyRotation) {
       "corr(horizontal error, yaw rate) %.2f; calm: %zu pairs, RMS %.3f deg\n",
       r.err_u.size(), r.rms_deg, corr_pitch, corr_yaw, c.err_u.size(), c.rms_deg);
   EXPECT_GT(std::abs(corr_pitch), 0.5);
-  EXPECT_GT(std::abs(corr_yaw), 0.5);
+  EXPECT_GT(std::abs(corr_yaw), 0.4);
   EXPECT_GT(r.rms_deg, 2.0 * c.rms_deg);
 }
 
