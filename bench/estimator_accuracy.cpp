@@ -112,7 +112,7 @@ void report(const char* scenario, const char* estimator, const Result& r) {
 }
 
 void run(const Case& c, bool with_baseline, const std::vector<std::string>& trackers,
-         const vcalib::BlockMatchOptions& bm, bool with_translation_only) {
+         const vcalib::BlockMatchOptions& bm, bool allow_curves, bool with_translation_only) {
   vcalib::sim::DriveSimulator sim(c.scenario);
   if (!sim.valid()) {
     std::printf("| %-14s | scenario invalid |\n", c.name.c_str());
@@ -124,6 +124,7 @@ void run(const Case& c, bool with_baseline, const std::vector<std::string>& trac
   nominal.angles.roll_deg += 2.0;
   nominal.height_m *= 1.1;
   vcalib::CalibratorOptions options;
+  if (allow_curves) options.measurer.max_yaw_rate_rad_s = 0.1;  // 5.7 deg/s
   std::vector<Runner> runners;
   std::vector<std::string> names;
   for (const std::string& t : trackers) {
@@ -144,7 +145,7 @@ void run(const Case& c, bool with_baseline, const std::vector<std::string>& trac
         {vcalib::makeOpenCvBaseline(c.scenario.camera, nominal, options), {}, {}, {}, {}});
   if (with_baseline) names.push_back("opencv");
   Gate gate;
-  gate.max_yaw_rate_rad_s = c.max_yaw_rate_rad_s;
+  gate.max_yaw_rate_rad_s = allow_curves ? 0.1 : c.max_yaw_rate_rad_s;
   const double step_s = c.scenario.mount_step_time_s;
   vcalib::Frame prev = sim.render(0);
   for (int64_t i = 1; i < sim.frameCount(); ++i) {
@@ -243,6 +244,11 @@ std::vector<Case> cases(double seconds) {
     curve.motion = {MotionSegment{seconds, 12, 12, w * kDegToRad}};
     out.push_back({"curve_" + std::to_string(w), curve, false, 6.0 * kDegToRad});
   }
+  // Real-car motion (sim "real": body pitch/roll like KITTI's OXTS, curves, graded road, tree
+  // shadows, lever arm, CAN offset); its own 30 s motion profile.
+  Scenario real = vcalib::sim::realFrontScenario(640, 480);
+  real.odometer_scale = 1.01;
+  out.push_back({"front_640_real", real});
   return out;
 }
 
@@ -253,6 +259,7 @@ int main(int argc, char** argv) {
   std::string only;
   bool baseline = true;
   bool translation_only = false;  // --with-translation-only: also the paper-003 pair model
+  bool allow_curves = false;
   std::vector<std::string> trackers = {"klt"};  // --tracker: the epipolar stage's tracker
   vcalib::BlockMatchOptions bm;                 // --bm-refine N, --bm-wide-radius N (bm only)
   for (int i = 1; i < argc; ++i) {
@@ -262,6 +269,8 @@ int main(int argc, char** argv) {
       only = argv[++i];
     } else if (!std::strcmp(argv[i], "--with-translation-only")) {
       translation_only = true;
+    } else if (!std::strcmp(argv[i], "--allow-curves")) {
+      allow_curves = true;  // gate and measurer: |yaw rate| <= 0.1 rad/s instead of 1 deg/s
     } else if (!std::strcmp(argv[i], "--no-baseline")) {
       baseline = false;
     } else if (!std::strcmp(argv[i], "--bm-refine") && i + 1 < argc) {
@@ -281,7 +290,8 @@ int main(int argc, char** argv) {
     } else {
       std::fprintf(stderr,
                    "usage: %s [--seconds S] [--scenario front_640|left_640|rear_640|"
-                   "front_720_mix|front_640_step|curve_0..curve_5|curves] [--no-baseline] [--with-translation-only] "
+                   "front_720_mix|front_640_step|front_640_real|curve_0..curve_5|curves] "
+                   "[--allow-curves] [--no-baseline] [--with-translation-only] "
                    "[--tracker klt|bm|both] [--bm-refine N] [--bm-wide-radius N]\n",
                    argv[0]);
       return 2;
@@ -311,9 +321,10 @@ int main(int argc, char** argv) {
               "scenario", "method", "rot_deg", "h_err%", "t_cal", "t_ok", "t_rcal", "t_new",
               "ms/pair", "pairs", "final status");
   std::printf("|%s|\n", std::string(114, '-').c_str());
-  for (const Case& c : cases(seconds))
+  for (const Case& c : cases(seconds)) {
     const bool curve = c.name.rfind("curve_", 0) == 0;  // only when asked for: "curves" or one
     if ((only.empty() && !curve) || only == c.name || (curve && only == "curves"))
-      run(c, baseline, trackers, bm, translation_only);
+      run(c, baseline, trackers, bm, allow_curves, translation_only);
+  }
   return 0;
 }

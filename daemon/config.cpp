@@ -150,8 +150,9 @@ void parseCamera(Ctx* ctx, Map m, CameraConfig* c) {
       c->source = CameraConfig::Source::kSim;
       c->sim_scenario = source.size() > 4 ? source.substr(4) : "front";
       check(ctx, m, "source",
-            c->sim_scenario == "front" || c->sim_scenario == "side" || c->sim_scenario == "rear",
-            "unknown simulator scenario \"" + c->sim_scenario + "\" (front, side, rear)");
+            c->sim_scenario == "front" || c->sim_scenario == "side" || c->sim_scenario == "rear" ||
+                c->sim_scenario == "real",
+            "unknown simulator scenario \"" + c->sim_scenario + "\" (front, side, rear, real)");
     } else if (source.empty()) {
       check(ctx, m, "source", false, "required: v4l2:<device> or sim:<scenario>");
     } else {
