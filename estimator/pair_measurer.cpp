@@ -150,7 +150,7 @@ PairMeasurement PairMeasurer::Impl::measure(const Frame& prev, const Frame& cur,
 
   // 2. Rotation and motion direction (eq. 15 after derotation, docs/estimator.md section 2).
   const PairMotionResult pm =
-      estimatePairMotion(m0, m1, focal, omega_prior, r3_prior, -r1_prior, o.motion);
+      estimatePairMotion(m0, m1, focal, omega_prior, r3_prior, dt_s, -r1_prior, o.motion);
   const TranslationResult& tr = pm.translation;
   out.epipolar_tracks = static_cast<int>(m0.size());
   out.epipolar_inliers = tr.inliers;

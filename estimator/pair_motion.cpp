@@ -18,10 +18,10 @@ bool PairMotionOptions::isValid(std::string* why) const {
   };
   if (passes < 1) return fail("pair_motion.passes must be >= 1");
   if (refine_iterations < 1) return fail("pair_motion.refine_iterations must be >= 1");
-  if (!(prior_yaw_sigma_rad > 0) || !std::isfinite(prior_yaw_sigma_rad))
-    return fail("pair_motion.prior_yaw_sigma_rad must be > 0");
-  if (!(prior_tilt_sigma_rad > 0) || !std::isfinite(prior_tilt_sigma_rad))
-    return fail("pair_motion.prior_tilt_sigma_rad must be > 0");
+  if (!(prior_yaw_rate_sigma_rad_s > 0) || !std::isfinite(prior_yaw_rate_sigma_rad_s))
+    return fail("pair_motion.prior_yaw_rate_sigma_rad_s must be > 0");
+  if (!(prior_tilt_rate_sigma_rad_s > 0) || !std::isfinite(prior_tilt_rate_sigma_rad_s))
+    return fail("pair_motion.prior_tilt_rate_sigma_rad_s must be > 0");
   if (!(robust_scale_px > 0)) return fail("pair_motion.robust_scale_px must be > 0");
   if (!(max_rotation_rad > 0)) return fail("pair_motion.max_rotation_rad must be > 0");
   return true;
@@ -126,15 +126,17 @@ double epipolarSampsonError(const Eigen::Matrix3d& R, const Eigen::Vector3d& t,
 PairMotionResult estimatePairMotion(const std::vector<Eigen::Vector2d>& m_prev,
                                     const std::vector<Eigen::Vector2d>& m_cur, double focal_px,
                                     const Eigen::Vector3d& omega_prior_c,
-                                    const Eigen::Vector3d& up_c, const Eigen::Vector3d& t_hint,
-                                    const PairMotionOptions& o) {
+                                    const Eigen::Vector3d& up_c, double dt_s,
+                                    const Eigen::Vector3d& t_hint, const PairMotionOptions& o) {
   PairMotionResult res;
   const size_t n = std::min(m_prev.size(), m_cur.size());
   const Eigen::Vector3d u = up_c.normalized();
-  const Eigen::Matrix3d prior_info =
-      u * u.transpose() / (o.prior_yaw_sigma_rad * o.prior_yaw_sigma_rad) +
-      (Eigen::Matrix3d::Identity() - u * u.transpose()) /
-          (o.prior_tilt_sigma_rad * o.prior_tilt_sigma_rad);
+  // Per-pair sigmas from the rate sigmas; a missing interval counts as 0.1 s (10 Hz).
+  const double dt = dt_s > 0 && std::isfinite(dt_s) ? dt_s : 0.1;
+  const double s_yaw = o.prior_yaw_rate_sigma_rad_s * dt, s_tilt = o.prior_tilt_rate_sigma_rad_s * dt;
+  const Eigen::Matrix3d prior_info = u * u.transpose() / (s_yaw * s_yaw) +
+                                     (Eigen::Matrix3d::Identity() - u * u.transpose()) /
+                                         (s_tilt * s_tilt);
   const double gate = 2.0 * o.translation.inlier_threshold_px / focal_px;
   Eigen::Vector3d omega = o.estimate_rotation ? omega_prior_c : Eigen::Vector3d::Zero();
   std::vector<Eigen::Vector2d> a(n), b(n);

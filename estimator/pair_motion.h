@@ -18,11 +18,13 @@ struct PairMotionOptions {
   int passes = 2;                  ///< derotate -> RANSAC -> joint refinement, repeated
   int refine_iterations = 6;       ///< Gauss-Newton steps per pass
   /// Prior on the rotation about the vehicle's up axis: the CAN yaw rate times the interval,
-  /// with this 1-sigma per pair (rad); covers yaw-rate noise and a few ms of time offset.
-  double prior_yaw_sigma_rad = 0.002;
-  /// Zero-mean prior on the rotation about the other two axes (body pitch and roll), 1-sigma
-  /// per pair (rad): weak, it only regularises scenes without depth variation.
-  double prior_tilt_sigma_rad = 0.01;
+  /// with this 1-sigma rate error (rad/s, times the interval per pair): yaw-rate noise and a few
+  /// tens of ms of time offset in a changing curve.
+  double prior_yaw_rate_sigma_rad_s = 0.02;
+  /// Zero-mean prior on the rotation about the other two axes (body pitch and roll), as a 1-sigma
+  /// rate (rad/s, times the interval): real cars reach ~1 deg/s RMS with bursts to 4 deg/s
+  /// (KITTI OXTS), so it only holds back what the tracks cannot tell from a translation.
+  double prior_tilt_rate_sigma_rad_s = 0.05;
   double robust_scale_px = 1.0;     ///< Cauchy scale of the Sampson residuals, px
   double max_rotation_rad = 0.035;  ///< a larger rotation between two frames: "rotation_too_large"
 
@@ -56,11 +58,13 @@ double epipolarSampsonError(const Eigen::Matrix3d& R, const Eigen::Vector3d& t,
 /// Estimates the pair's rotation and translation direction from correspondences m_prev[i] ->
 /// m_cur[i] (undistorted normalised coordinates). omega_prior_c: the rotation the CAN yaw rate
 /// predicts (camera coordinates); up_c: the vehicle's up axis in the camera (for the prior's
-/// yaw/tilt split); t_hint breaks a sign tie as in estimateTranslation.
+/// yaw/tilt split); dt_s: the pair's interval (scales the prior); t_hint breaks a sign tie as
+/// in estimateTranslation.
 PairMotionResult estimatePairMotion(const std::vector<Eigen::Vector2d>& m_prev,
                                     const std::vector<Eigen::Vector2d>& m_cur, double focal_px,
                                     const Eigen::Vector3d& omega_prior_c,
-                                    const Eigen::Vector3d& up_c, const Eigen::Vector3d& t_hint,
+                                    const Eigen::Vector3d& up_c, double dt_s,
+                                    const Eigen::Vector3d& t_hint,
                                     const PairMotionOptions& options);
 
 }  // namespace vcalib

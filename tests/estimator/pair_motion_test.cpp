@@ -15,6 +15,7 @@ namespace {
 
 constexpr double kFocal = 500.0;
 constexpr double kDeg = M_PI / 180.0;
+constexpr double kDt = 0.1;  // s between the frames (10 Hz)
 
 double angleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   return std::atan2(a.cross(b).norm(), a.dot(b)) / kDeg;
@@ -85,11 +86,11 @@ TEST(PairMotion, NoiseFreeRecoversRotationAndDirectionForEveryMounting) {
       const Eigen::Vector3d prior = up.dot(w) * up;  // the CAN yaw: the up component only
       const Eigen::Vector3d truth = midFrameDirection(mnt.R_VtoC.col(0), w);
       PairMotionOptions free;
-      free.prior_yaw_sigma_rad = free.prior_tilt_sigma_rad = 1e6;
+      free.prior_yaw_rate_sigma_rad_s = free.prior_tilt_rate_sigma_rad_s = 1e6;
       for (const PairMotionOptions& o : {free, PairMotionOptions{}}) {
-        const double tol_deg = o.prior_tilt_sigma_rad > 1 ? 1e-6 : 0.01;
+        const double tol_deg = o.prior_tilt_rate_sigma_rad_s > 1 ? 1e-6 : 0.01;
         const PairMotionResult r =
-            estimatePairMotion(s.m_prev, s.m_cur, kFocal, prior, up, -mnt.R_VtoC.col(0), o);
+            estimatePairMotion(s.m_prev, s.m_cur, kFocal, prior, up, kDt, -mnt.R_VtoC.col(0), o);
         ASSERT_TRUE(r.ok) << r.rejection;
         EXPECT_LT((r.omega_c - w).norm() / kDeg, tol_deg) << "base yaw " << c.yaw;
         EXPECT_LT(angleDeg(r.translation.t_c, truth), tol_deg) << "base yaw " << c.yaw;
@@ -99,7 +100,7 @@ TEST(PairMotion, NoiseFreeRecoversRotationAndDirectionForEveryMounting) {
       PairMotionOptions pure;
       pure.estimate_rotation = false;
       const PairMotionResult p =
-          estimatePairMotion(s.m_prev, s.m_cur, kFocal, prior, up, -mnt.R_VtoC.col(0), pure);
+          estimatePairMotion(s.m_prev, s.m_cur, kFocal, prior, up, kDt, -mnt.R_VtoC.col(0), pure);
       if (p.ok) {
         EXPECT_GT(angleDeg(p.translation.t_c, truth), 0.05) << "base yaw " << c.yaw;
       }
@@ -134,7 +135,7 @@ TEST(PairMotion, NoisyTracksWithOutliers) {
     const Eigen::Vector3d up = mnt.R_VtoC.col(2), hint = -mnt.R_VtoC.col(0);
     const Eigen::Vector3d truth = midFrameDirection(mnt.R_VtoC.col(0), w);
     const PairMotionResult r = estimatePairMotion(s.m_prev, s.m_cur, kFocal, Eigen::Vector3d::Zero(),
-                                                  up, hint, PairMotionOptions{});
+                                                  up, kDt, hint, PairMotionOptions{});
     ASSERT_TRUE(r.ok) << r.rejection;
     const Eigen::Matrix3d R = rotationExp(w);
     const Eigen::Vector3d t = -(R * mnt.R_VtoC.col(0));
@@ -146,7 +147,7 @@ TEST(PairMotion, NoisyTracksWithOutliers) {
     err_w.push_back((r.omega_c - w).norm() / kDeg);
     err_t.push_back(angleDeg(r.translation.t_c, truth));
     const PairMotionResult p = estimatePairMotion(s.m_prev, s.m_cur, kFocal,
-                                                  Eigen::Vector3d::Zero(), up, hint, pure);
+                                                  Eigen::Vector3d::Zero(), up, kDt, hint, pure);
     ASSERT_TRUE(p.ok) << p.rejection;
     err_pure.push_back(angleDeg(p.translation.t_c, truth));
   }
@@ -168,7 +169,7 @@ TEST(PairMotion, LargeRotationIsRejected) {
   const Eigen::Vector3d w = 5.0 * kDeg * up;
   const RotatedPair s = scene(rng, mnt, w);
   const PairMotionResult r =
-      estimatePairMotion(s.m_prev, s.m_cur, kFocal, w, up, -mnt.R_VtoC.col(0), PairMotionOptions{});
+      estimatePairMotion(s.m_prev, s.m_cur, kFocal, w, up, kDt, -mnt.R_VtoC.col(0), PairMotionOptions{});
   EXPECT_FALSE(r.ok);
   EXPECT_EQ(r.rejection, "rotation_too_large");
 }
