@@ -24,8 +24,8 @@ vehicle:
   stale_timeout_ms: 200
 gating:
   min_speed_m_s: 8.0
-  max_yaw_rate_deg_s: 0.6
-  max_accel_m_s2: 0.5
+  max_yaw_rate_deg_s: 3.0      # gentle curves too: the estimator removes each pair's rotation
+  max_accel_m_s2: 1.0
   max_vehicle_gap_ms: 200
 estimator:
   method: vcalib

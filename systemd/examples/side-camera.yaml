@@ -22,8 +22,8 @@ vehicle:
   yaw_rate_sign: 1
 gating:
   min_speed_m_s: 5.0
-  max_yaw_rate_deg_s: 0.6
-  max_accel_m_s2: 0.5
+  max_yaw_rate_deg_s: 3.0      # gentle curves too: the estimator removes each pair's rotation
+  max_accel_m_s2: 1.0
 drift:
   warning_deg: 1.0
   alarm_deg: 2.0
