@@ -15,22 +15,6 @@ constexpr double kDeg = M_PI / 180.0;
 double angleBetween(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   return std::atan2(a.cross(b).norm(), a.dot(b));
 }
-
-// Largest undistorted radius (normalised) seen by the image, with a small margin: rays beyond
-// it must not be projected (the distortion polynomial folds back there).
-double maxUndistortedRadius(const CameraModel& c) {
-  double r = 0;
-  const double w = c.width - 1, h = c.height - 1;
-  const double xs[] = {0, w / 2, w, w, w, w / 2, 0, 0};
-  const double ys[] = {0, 0, 0, h / 2, h, h, h, h / 2};
-  for (int k = 0; k < 8; ++k) r = std::max(r, c.normalize(Eigen::Vector2d(xs[k], ys[k])).norm());
-  return 1.05 * r;
-}
-
-bool inImage(const CameraModel& c, const Eigen::Vector2d& px, double margin) {
-  return px.x() >= margin && px.y() >= margin && px.x() <= c.width - 1 - margin &&
-         px.y() <= c.height - 1 - margin;
-}
 }  // namespace
 
 bool RectifyOptions::isValid(std::string* why) const {
@@ -38,10 +22,13 @@ bool RectifyOptions::isValid(std::string* why) const {
     if (why) *why = msg;
     return false;
   };
-  if (!(roi_min_range_m >= 0)) return fail("rectify.roi_min_range_m must be >= 0");
-  if (!(roi_max_range_m > roi_min_range_m))
-    return fail("rectify.roi_max_range_m must be > roi_min_range_m");
-  if (!(roi_max_lateral_m > 0)) return fail("rectify.roi_max_lateral_m must be > 0");
+  if (roi_min_range_m && !(*roi_min_range_m >= 0))
+    return fail("rectify.roi_min_range_m must be >= 0");
+  if (roi_max_range_m && !(*roi_max_range_m > roi_min_range_m.value_or(0.0)))
+    return fail("rectify.roi_max_range_m must be > roi_min_range_m and > 0");
+  if (roi_max_lateral_m && !(*roi_max_lateral_m > 0))
+    return fail("rectify.roi_max_lateral_m must be > 0");
+  if (!roi_rule.isValid(why)) return false;
   if (max_width_px < 32 || max_height_px < 32)
     return fail("rectify.max_width_px and max_height_px must be >= 32");
   if (!(image_margin_px >= 0)) return fail("rectify.image_margin_px must be >= 0");
@@ -59,12 +46,15 @@ std::optional<VirtualCamera> chooseVirtualCamera(const CameraModel& camera,
                                                  const Eigen::Matrix3d& R_prior_VtoC,
                                                  double height_prior_m, const RectifyOptions& o,
                                                  std::vector<Eigen::Vector2d>* roi_px,
-                                                 std::string* why) {
+                                                 std::string* why, RoadRoi* roi_out) {
   auto fail = [&](const char* reason) -> std::optional<VirtualCamera> {
     if (why) *why = reason;
     return std::nullopt;
   };
   if (!(height_prior_m > 0) || !(r1_C.norm() > 0) || !r1_C.allFinite()) return fail("bad_prior");
+  const std::optional<RoadRoi> roi =
+      deriveRoadRoi(camera, R_prior_VtoC, height_prior_m, o.roi_rule, o.givenRoi(), why);
+  if (!roi) return std::nullopt;
   const double r_max = maxUndistortedRadius(camera);
   // Visible road ROI points on a polar grid around the camera foot.
   std::vector<Eigen::Vector3d> rays;
@@ -72,19 +62,16 @@ std::optional<VirtualCamera> chooseVirtualCamera(const CameraModel& camera,
   constexpr int kRanges = 24, kAzimuths = 72;
   for (int i = 0; i < kRanges; ++i) {
     const double rho =
-        o.roi_min_range_m + (o.roi_max_range_m - o.roi_min_range_m) * i / (kRanges - 1.0);
+        roi->min_range_m + (roi->max_range_m - roi->min_range_m) * i / (kRanges - 1.0);
     for (int k = 0; k < kAzimuths; ++k) {
       const double az = 2 * M_PI * k / kAzimuths;
       const Eigen::Vector3d M_v(rho * std::cos(az), rho * std::sin(az), 0.0);
-      if (std::abs(M_v.y()) > o.roi_max_lateral_m) continue;
+      if (std::abs(M_v.y()) > roi->max_lateral_m) continue;
       const Eigen::Vector3d M_c = R_prior_VtoC * (M_v - Eigen::Vector3d(0, 0, height_prior_m));
-      if (!(M_c.z() > 1e-3)) continue;
-      const Eigen::Vector2d nrm = M_c.head<2>() / M_c.z();
-      if (nrm.norm() > r_max) continue;
-      const Eigen::Vector2d px = camera.project(nrm);
-      if (!inImage(camera, px, o.image_margin_px)) continue;
+      const std::optional<Eigen::Vector2d> px = pixelInImage(camera, M_c, o.image_margin_px, r_max);
+      if (!px) continue;
       rays.push_back(M_c.normalized());
-      pixels.emplace_back(static_cast<float>(px.x()), static_cast<float>(px.y()));
+      pixels.emplace_back(static_cast<float>(px->x()), static_cast<float>(px->y()));
     }
   }
   if (rays.size() < 3) return fail("no_road_in_view");
@@ -113,6 +100,7 @@ std::optional<VirtualCamera> chooseVirtualCamera(const CameraModel& camera,
   v.height = std::clamp(static_cast<int>(std::ceil((vmax - vmin) * v.f)), 16, o.max_height_px);
   v.cu = -umin * v.f;
   v.cv = -vmin * v.f;
+  if (roi_out) *roi_out = *roi;
   if (roi_px) {
     std::vector<cv::Point2f> hull;
     cv::convexHull(pixels, hull);
@@ -136,12 +124,10 @@ RectificationMaps buildRectificationMaps(const CameraModel& camera, const Virtua
     for (int x = 0; x < virt.width; ++x) {
       mx[x] = -1.f, my[x] = -1.f;
       const Eigen::Vector3d r = virt.ray(x, y);
-      if (!(r.z() > 1e-6) || !(r.dot(road_up_C) < 0)) continue;
-      const Eigen::Vector2d nrm = r.head<2>() / r.z();
-      if (nrm.norm() > r_max) continue;
-      const Eigen::Vector2d px = camera.project(nrm);
-      if (!inImage(camera, px, margin_px)) continue;
-      mx[x] = static_cast<float>(px.x()), my[x] = static_cast<float>(px.y());
+      if (!(r.dot(road_up_C) < 0)) continue;
+      const std::optional<Eigen::Vector2d> px = pixelInImage(camera, r, margin_px, r_max);
+      if (!px) continue;
+      mx[x] = static_cast<float>(px->x()), my[x] = static_cast<float>(px->y());
       ok[x] = 255;
     }
   }
@@ -159,12 +145,14 @@ bool Rectifier::update(const Eigen::Vector3d& r1_C, const Eigen::Matrix3d& R_pri
   if (version_ > 0 && angleBetween(r1_C, r1_) <= thr && angleBetween(r3, r3_) <= thr &&
       std::abs(height_prior_m - height_) <= options_.rebuild_height_frac * height_)
     return true;
-  std::vector<Eigen::Vector2d> roi;
-  const auto virt =
-      chooseVirtualCamera(camera_, r1_C, R_prior_VtoC, height_prior_m, options_, &roi, why);
+  std::vector<Eigen::Vector2d> roi_px;
+  RoadRoi roi;
+  const auto virt = chooseVirtualCamera(camera_, r1_C, R_prior_VtoC, height_prior_m, options_,
+                                        &roi_px, why, &roi);
   if (!virt) return false;
   maps_ = buildRectificationMaps(camera_, *virt, r3, options_.image_margin_px);
-  maps_.roi_px = std::move(roi);
+  maps_.roi = roi;
+  maps_.roi_px = std::move(roi_px);
   r1_ = r1_C.normalized();
   r3_ = r3;
   height_ = height_prior_m;

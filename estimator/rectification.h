@@ -10,21 +10,28 @@
 #include <opencv2/core/mat.hpp>
 
 #include "estimator/camera_model.h"
+#include "estimator/road_roi.h"
 
 namespace vcalib {
 
 /// Tunables of the rectification stage (see docs/estimator.md, "Per-pair stages").
 struct RectifyOptions {
-  double roi_min_range_m = 1.0;    ///< road ROI: horizontal distance from the camera foot, m
-  double roi_max_range_m = 8.0;    ///< (flat-road assumption holds near the car)
-  double roi_max_lateral_m = 4.0;  ///< |VCS y| of the ROI, m
-  int max_width_px = 384;          ///< rectified image size limits, px
+  /// Road ROI: horizontal distance from the camera foot and |VCS y|, m. Each empty limit is
+  /// derived by `roi_rule` from the camera and the prior (deriveRoadRoi) whenever the maps are
+  /// rebuilt.
+  std::optional<double> roi_min_range_m;
+  std::optional<double> roi_max_range_m;
+  std::optional<double> roi_max_lateral_m;
+  RoadRoiRule roi_rule;    ///< how the empty limits are derived
+  int max_width_px = 384;  ///< rectified image size limits, px
   int max_height_px = 256;
   double image_margin_px = 3.0;       ///< ROI stays this far inside the source image, px
   double rebuild_angle_deg = 0.5;     ///< rebuild maps when the directions move more than this
   double rebuild_height_frac = 0.05;  ///< ... or the prior height by more than this fraction
 
   bool isValid(std::string* why) const;
+  /// The limits given explicitly.
+  RoadRoiLimits givenRoi() const { return {roi_min_range_m, roi_max_range_m, roi_max_lateral_m}; }
 };
 
 /// The virtual (rectified) pinhole camera: ray_C = R_T (V^-1 [x, y, 1]).
@@ -39,18 +46,20 @@ struct VirtualCamera {
 
 /// Chooses the virtual camera for motion direction r1_C (camera frame) under the prior R_e and
 /// height: x axis r1, optical axis towards the centre of the visible road ROI made
-/// perpendicular to r1. roi_px (optional) receives the ROI outline in source pixels.
+/// perpendicular to r1. The ROI is options' limits, the missing ones derived under the prior;
+/// roi (optional) receives it, roi_px (optional) its outline in source pixels.
 /// Empty (and *why = "no_road_in_view") when no ROI road point is visible.
 std::optional<VirtualCamera> chooseVirtualCamera(
     const CameraModel& camera, const Eigen::Vector3d& r1_C, const Eigen::Matrix3d& R_prior_VtoC,
     double height_prior_m, const RectifyOptions& options, std::vector<Eigen::Vector2d>* roi_px,
-    std::string* why);
+    std::string* why, RoadRoi* roi = nullptr);
 
 /// Rectification maps of one virtual camera (distortion folded in) and their validity mask.
 struct RectificationMaps {
   VirtualCamera virt;
   cv::Mat map1, map2;  ///< cv::remap maps (CV_16SC2 + CV_16UC1)
   cv::Mat valid;       ///< CV_8UC1, 255 where the virtual pixel sees the road inside the image
+  RoadRoi roi;         ///< the road ROI in use
   std::vector<Eigen::Vector2d> roi_px;  ///< ROI outline in source pixels
 };
 
