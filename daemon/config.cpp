@@ -21,6 +21,7 @@ constexpr double kDegToRad = M_PI / 180.0;
 struct Ctx {
   std::string file;
   std::string base_dir;
+  RecordingSupplies supplies;
   std::string error;
   bool ok() const { return error.empty(); }
   bool fail(const YAML::Node& at, const std::string& key, const std::string& problem) {
@@ -64,6 +65,14 @@ class Map {
       return;
     }
     *out = v;
+  }
+  /// A number, or the word "derived" (the default): *out stays empty.
+  void numberOrDerived(const std::string& k, std::optional<double>* out) {
+    YAML::Node n = get(k);
+    if (!n.IsDefined() || n.IsNull() || (n.IsScalar() && n.Scalar() == "derived")) return;
+    double v = NAN;
+    number(k, &v);
+    if (std::isfinite(v)) *out = v;
   }
   void integer(const std::string& k, int64_t* out) {
     YAML::Node n = get(k);
@@ -151,8 +160,12 @@ void parseCamera(Ctx* ctx, Map m, CameraConfig* c) {
       check(ctx, m, "source",
             c->sim_scenario == "front" || c->sim_scenario == "side" || c->sim_scenario == "rear",
             "unknown simulator scenario \"" + c->sim_scenario + "\" (front, side, rear)");
+    } else if (source.empty() && ctx->supplies.frames) {
+      c->source = CameraConfig::Source::kRecording;
     } else if (source.empty()) {
-      check(ctx, m, "source", false, "required: v4l2:<device> or sim:<scenario>");
+      check(ctx, m, "source", false,
+            "required: v4l2:<device> or sim:<scenario> (optional only for vcalib replay of a "
+            "recording)");
     } else {
       const auto colon = source.find(':');
       check(ctx, m, "source", false,
@@ -336,6 +349,11 @@ void parseAll(Ctx* ctx, const YAML::Node& root, DaemonConfig* c) {
   if (ctx->ok() && c->camera.source == CameraConfig::Source::kV4l2)
     check(ctx, top, "intrinsics", !c->intrinsics_path.empty(),
           "required for a v4l2: camera (an intrinsics file)");
+  if (ctx->ok() && c->camera.source == CameraConfig::Source::kRecording &&
+      !ctx->supplies.intrinsics)
+    check(ctx, top, "intrinsics", !c->intrinsics_path.empty(),
+          "required: the recording brings no intrinsics (an intrinsics file here or "
+          "vcalib replay --intrinsics FILE; or camera.source sim:<scenario> for its camera)");
 
   {
     Map m = top.sub("mounting");
@@ -378,13 +396,16 @@ void parseAll(Ctx* ctx, const YAML::Node& root, DaemonConfig* c) {
     e.measurer.tracker.method = tracker == "block_matching" ? TrackerOptions::Method::kBlockMatching
                                                             : TrackerOptions::Method::kKlt;
     RectifyOptions& roi = e.measurer.rectify;
-    m.number("road_roi_min_m", &roi.roi_min_range_m);
-    m.number("road_roi_max_m", &roi.roi_max_range_m);
-    m.number("road_roi_lateral_m", &roi.roi_max_lateral_m);
-    check(ctx, m, "road_roi_min_m", roi.roi_min_range_m >= 0.0, "must be >= 0");
-    check(ctx, m, "road_roi_max_m", roi.roi_max_range_m > roi.roi_min_range_m,
-          "must be > road_roi_min_m");
-    check(ctx, m, "road_roi_lateral_m", roi.roi_max_lateral_m > 0.0, "must be > 0");
+    m.numberOrDerived("road_roi_min_m", &roi.roi_min_range_m);
+    m.numberOrDerived("road_roi_max_m", &roi.roi_max_range_m);
+    m.numberOrDerived("road_roi_lateral_m", &roi.roi_max_lateral_m);
+    check(ctx, m, "road_roi_min_m", roi.roi_min_range_m.value_or(0.0) >= 0.0,
+          "must be >= 0 (or \"derived\")");
+    check(ctx, m, "road_roi_max_m",
+          roi.roi_max_range_m.value_or(INFINITY) > roi.roi_min_range_m.value_or(0.0),
+          "must be > road_roi_min_m and > 0 (or \"derived\")");
+    check(ctx, m, "road_roi_lateral_m", roi.roi_max_lateral_m.value_or(1.0) > 0.0,
+          "must be > 0 (or \"derived\")");
     m.number("max_rotation_from_nominal_deg", &e.max_rotation_from_nominal_deg);
     m.number("max_height_error_frac", &e.max_height_error_frac);
     m.number("invalid_hysteresis_deg", &e.invalid_hysteresis_deg);
@@ -472,10 +493,12 @@ void parseAll(Ctx* ctx, const YAML::Node& root, DaemonConfig* c) {
 }  // namespace
 
 bool parseConfig(const std::string& yaml_text, const std::string& file_name,
-                 const std::string& base_dir, DaemonConfig* config, std::string* why) {
+                 const std::string& base_dir, DaemonConfig* config, std::string* why,
+                 const RecordingSupplies& supplies) {
   Ctx ctx;
   ctx.file = file_name;
   ctx.base_dir = base_dir;
+  ctx.supplies = supplies;
   DaemonConfig c;
   c.source_file = file_name;
   try {
@@ -496,7 +519,8 @@ bool parseConfig(const std::string& yaml_text, const std::string& file_name,
   return true;
 }
 
-bool loadConfigFile(const std::string& path, DaemonConfig* config, std::string* why) {
+bool loadConfigFile(const std::string& path, DaemonConfig* config, std::string* why,
+                    const RecordingSupplies& supplies) {
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     if (why) *why = path + ": cannot read the configuration file";
@@ -505,7 +529,7 @@ bool loadConfigFile(const std::string& path, DaemonConfig* config, std::string* 
   std::ostringstream text;
   text << in.rdbuf();
   const std::string dir = std::filesystem::path(path).parent_path().string();
-  return parseConfig(text.str(), path, dir.empty() ? "." : dir, config, why);
+  return parseConfig(text.str(), path, dir.empty() ? "." : dir, config, why, supplies);
 }
 
 std::string effectiveStateDirectory(const StateConfig& state, const char* state_directory_env) {

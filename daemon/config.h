@@ -22,7 +22,8 @@ inline constexpr int kExitConfig = 78;
 
 /// `camera:` — which frames to read.
 struct CameraConfig {
-  enum class Source { kV4l2, kSim };
+  /// kRecording: no camera.source, the frames come from the recording `vcalib replay` reads.
+  enum class Source { kV4l2, kSim, kRecording };
   std::string name;                    ///< camera name: channels, state file, log prefix
   Source source = Source::kSim;        ///< "v4l2:<device>" or "sim:<scenario>"
   std::string device;                  ///< V4L2 device path (v4l2:)
@@ -69,7 +70,8 @@ struct GpioConfig {
 /// The whole configuration of one vcalibd process.
 struct DaemonConfig {
   CameraConfig camera;
-  std::string intrinsics_path;  ///< intrinsics file; may be empty for sim: (scenario's camera)
+  std::string intrinsics_path;  ///< intrinsics file; may be empty for sim: (scenario's camera) and
+                                ///< for a recording that brings its own (RecordingSupplies)
   Mounting nominal;             ///< initial guess and default drift reference
   VehicleConfig vehicle;
   GateOptions gating;
@@ -84,12 +86,21 @@ struct DaemonConfig {
   std::string source_file;  ///< the file it was read from (for messages)
 };
 
+/// What a recording replayed by `vcalib replay` brings in place of configuration keys
+/// (vcalibd: nothing, so camera.source is required).
+struct RecordingSupplies {
+  bool frames = false;      ///< camera.source may be omitted (--kitti, --frames, --video)
+  bool intrinsics = false;  ///< intrinsics may be omitted (--kitti; replay --intrinsics FILE)
+};
+
 /// Parses YAML text. Relative paths are resolved against base_dir. False with *why as
 /// "<file>:<line>:<column>: <key.path>: <problem>" on the first error; unknown keys are errors.
 bool parseConfig(const std::string& yaml_text, const std::string& file_name,
-                 const std::string& base_dir, DaemonConfig* config, std::string* why);
+                 const std::string& base_dir, DaemonConfig* config, std::string* why,
+                 const RecordingSupplies& supplies = {});
 /// Reads and parses a configuration file (relative paths relative to the file's folder).
-bool loadConfigFile(const std::string& path, DaemonConfig* config, std::string* why);
+bool loadConfigFile(const std::string& path, DaemonConfig* config, std::string* why,
+                    const RecordingSupplies& supplies = {});
 
 /// The state directory in effect: state.directory when configured, else the first entry of
 /// `state_directory_env` (the value of $STATE_DIRECTORY, which systemd's StateDirectory= sets;

@@ -124,16 +124,21 @@ bool isKittiDrive(const std::string& dir) {
 }
 
 bool replayImpl(const ReplayOptions& a, Failure* failure) {
+  const int inputs = !a.frames_dir.empty() + !a.video.empty() + !a.kitti.empty();
+  if (inputs > 1) FAIL_WITH(64, "give at most one of --frames, --video, --kitti");
+  // A recording replaces camera.source; a KITTI drive or --intrinsics the intrinsics: key.
+  RecordingSupplies supplies;
+  supplies.frames = inputs == 1;
+  supplies.intrinsics = !a.kitti.empty() || !a.intrinsics.empty();
   DaemonConfig config;
   std::string why;
-  if (!loadConfigFile(a.config, &config, &why)) FAIL_WITH(kExitConfig, why);
+  if (!loadConfigFile(a.config, &config, &why, supplies)) FAIL_WITH(kExitConfig, why);
   if (!a.method.empty()) config.method = a.method;
+  if (!a.intrinsics.empty()) config.intrinsics_path = a.intrinsics;
 
   // Frames: a recording, or the configured simulator.
   std::unique_ptr<FrameSource> source;
   std::unique_ptr<SimDrive> sim;
-  const int inputs = !a.frames_dir.empty() + !a.video.empty() + !a.kitti.empty();
-  if (inputs > 1) FAIL_WITH(64, "give at most one of --frames, --video, --kitti");
   // A KITTI drive brings its own intrinsics and vehicle motion (poses.txt or oxts/).
   std::optional<CameraModel> kitti_camera;
   std::vector<VehicleSample> kitti_vehicle;
@@ -143,11 +148,13 @@ bool replayImpl(const ReplayOptions& a, Failure* failure) {
                         ": not a KITTI drive: expected an odometry sequence (calib.txt and "
                         "image_0/ or image_l/) or a raw drive (image_0X/data/ or oxts/)");
     recorded::RecordedDriveOptions o;
-    o.intrinsics_path = config.intrinsics_path;  // the configuration's intrinsics win
+    o.intrinsics_path = config.intrinsics_path;  // --intrinsics or the configuration's win
     recorded::RecordedDrive drive;
     if (!recorded::openRecordedDrive(a.kitti, o, &drive, &why)) FAIL_WITH(66, why);
     if (!drive.camera)
-      FAIL_WITH(66, a.kitti + ": no intrinsics (no calib file found and no intrinsics: key)");
+      FAIL_WITH(66, a.kitti +
+                        ": no intrinsics (no calib file found, no intrinsics: key and no "
+                        "--intrinsics)");
     VCALIB_LOG_INFO(
         kLog, "%s: %lld frames, intrinsics from %s, %zu vehicle samples", drive.description.c_str(),
         static_cast<long long>(drive.frames->frameCount().value_or(-1)),
@@ -169,7 +176,7 @@ bool replayImpl(const ReplayOptions& a, Failure* failure) {
   } else if (config.camera.source == CameraConfig::Source::kSim) {
     sim = std::make_unique<SimDrive>(config.camera);
   } else {
-    FAIL_WITH(64, "no recording given (--frames, --video) and camera.source is not sim:");
+    FAIL_WITH(64, "no recording given (--frames, --video, --kitti) and camera.source is not sim:");
   }
 
   std::vector<VehicleSample> vehicle;

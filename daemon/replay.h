@@ -13,6 +13,7 @@ struct ReplayOptions {
   std::string kitti;       ///< a KITTI odometry sequence or raw drive folder; or none: sim: camera
   std::string can_log;     ///< candump -l log, decoded with vehicle.dbc and the mapping
   std::string motion_csv;  ///< motion CSV (t, speed_m_s, yaw_rate_rad_s)
+  std::string intrinsics;  ///< intrinsics file; overrides the configuration's intrinsics:
   std::string output;      ///< result JSON path
   std::string lcm_log;     ///< LCM log of the messages that would have been published
   std::string viz_dir;     ///< pictures (pair overlays every 30 fed pairs, convergence plot)
@@ -21,11 +22,12 @@ struct ReplayOptions {
 };
 
 /// Runs the replay with the recording's clock: vehicle samples up to each frame's time are fed
-/// before the frame; timeline entries at output.publish_rate_hz of that clock and on every status
-/// change. A KITTI drive (--kitti) gives its intrinsics (unless the configuration names a file)
-/// and its vehicle motion (poses.txt or oxts/, unless --motion-csv or --can-log is given); its
-/// frame times are times.txt / timestamps.txt, or 10 Hz. 0, or an exit code (78 configuration, 64
-/// usage, 65/66 input, 73/74 output) with *why.
+/// before the frame. With a recording camera.source may be omitted, and intrinsics: too when the
+/// recording (KITTI) or `intrinsics` gives them; timeline entries at output.publish_rate_hz of that
+/// clock and on every status change. A KITTI drive (--kitti) gives its intrinsics (unless the
+/// configuration names a file) and its vehicle motion (poses.txt or oxts/, unless --motion-csv or
+/// --can-log is given); its frame times are times.txt / timestamps.txt, or 10 Hz. 0, or an exit
+/// code (78 configuration, 64 usage, 65/66 input, 73/74 output) with *why.
 int runReplay(const ReplayOptions& options, std::string* why);
 
 }  // namespace vcalib

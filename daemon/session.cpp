@@ -2,14 +2,39 @@
 #include "daemon/session.h"
 
 #include "daemon/sim_drive.h"
+#include "drivers/log.h"
 #include "drivers/recorded/intrinsics.h"
+#include "estimator/road_roi.h"
 
 namespace vcalib {
+
+namespace {
+constexpr char kLog[] = "session";
+
+// Logs the road ROI the nominal mounting gives (the estimator re-derives it under its estimate).
+void logRoadRoi(const DaemonConfig& config, const CameraModel& camera) {
+  const RectifyOptions& o = config.estimator.measurer.rectify;
+  std::string why;
+  const auto roi = deriveRoadRoi(camera, rotationFromMounting(config.nominal.angles),
+                                 config.nominal.height_m, o.roi_rule, o.givenRoi(), &why);
+  if (!roi) {
+    VCALIB_LOG_WARN(kLog,
+                    "the nominal mounting sees no road within estimator.road_roi_*: pairs will be "
+                    "rejected as no_road_in_view");
+    return;
+  }
+  VCALIB_LOG_INFO(kLog, "road ROI %.2f-%.2f m, |y| <= %.2f m (%s)", roi->min_range_m,
+                  roi->max_range_m, roi->max_lateral_m,
+                  o.roi_min_range_m && o.roi_max_range_m && o.roi_max_lateral_m
+                      ? "configured"
+                      : "derived from the intrinsics and the nominal mounting");
+}
+}  // namespace
 
 bool loadCameraModel(const DaemonConfig& config, CameraModel* camera, std::string* why) {
   if (config.intrinsics_path.empty()) {
     if (config.camera.source != CameraConfig::Source::kSim) {
-      if (why) *why = "intrinsics: required for a v4l2: camera";
+      if (why) *why = "intrinsics: required unless camera.source is sim: (an intrinsics file)";
       return false;
     }
     *camera = scenarioFor(config.camera).camera;
@@ -30,6 +55,7 @@ std::unique_ptr<Pipeline> makePipeline(const DaemonConfig& config, const CameraM
     if (why) *why = "estimator: " + reason;
     return nullptr;
   }
+  if (config.method == "vcalib") logRoadRoi(config, camera);
   std::unique_ptr<PairCalibrator> calibrator =
       config.method == "opencv-baseline"
           ? makeOpenCvBaseline(camera, config.nominal, config.estimator)

@@ -33,6 +33,14 @@ add_test(NAME daemon.VcalibdLoadsNoFileCodecLibraries
                  sh $<TARGET_FILE:vcalibd>)
 set_tests_properties(daemon.VcalibdLoadsNoFileCodecLibraries PROPERTIES LABELS daemon)
 
+# vcalibd needs camera.source (only vcalib replay of a recording may omit it): exit 78 naming it.
+add_test(NAME daemon.VcalibdWithoutCameraSourceIsAConfigError
+         COMMAND sh -c "printf 'camera: {name: front}\\nmounting: {height_m: 1.5}\\n' > \"$2\"; \
+                        \"$1\" --config \"$2\" --check-config 2> \"$2.err\"; rc=$?; cat \"$2.err\"; \
+                        [ $rc -eq 78 ] && grep -q 'camera.source: required' \"$2.err\""
+                 sh $<TARGET_FILE:vcalibd> ${CMAKE_CURRENT_BINARY_DIR}/no_camera_source.yaml)
+set_tests_properties(daemon.VcalibdWithoutCameraSourceIsAConfigError PROPERTIES LABELS daemon)
+
 # The VM test's frame player (tests/hil/run.sh copies it into the guest with vcalibd).
 add_executable(vcalib-hil-play-frames ${CMAKE_CURRENT_SOURCE_DIR}/hil/play_frames.cpp)
 set_target_properties(vcalib-hil-play-frames PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

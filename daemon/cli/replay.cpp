@@ -18,6 +18,8 @@ void addReplayCommand(CLI::App& app) {
   sub->add_option("--kitti", args->kitti, "KITTI odometry sequence or raw drive folder");
   sub->add_option("--can-log", args->can_log, "candump -l log (decoded with vehicle.dbc)");
   sub->add_option("--motion-csv", args->motion_csv, "CSV t, speed_m_s, yaw_rate_rad_s");
+  sub->add_option("--intrinsics", args->intrinsics,
+                  "intrinsics file (overrides the configuration's intrinsics:)");
   sub->add_option("--output", args->output, "result JSON")->required();
   sub->add_option("--lcm-log", args->lcm_log, "write the published LCM messages to this log");
   sub->add_option("--viz", args->viz_dir, "write pictures into this folder");

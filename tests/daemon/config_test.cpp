@@ -139,20 +139,55 @@ struct BadCase {
   const char* expected;     // substring of the error
 };
 
-// GIVEN a narrow-angle camera's estimator keys WHEN parsed THEN the tracker and the road region
-// reach the estimator's options; the defaults stay KLT and 1-8 m.
+// GIVEN a narrow-angle camera's estimator keys, one limit alone, and the word "derived"
+// WHEN parsed THEN the tracker and the given road region limits reach the estimator's options
+//   each on its own; the defaults stay KLT and a derived road region (no limit given).
 TEST(Config, EstimatorTrackerAndRoadRegion) {
   const DaemonConfig d = parse(kMinimal);
   EXPECT_EQ(d.estimator.measurer.tracker.method, TrackerOptions::Method::kKlt);
-  EXPECT_DOUBLE_EQ(d.estimator.measurer.rectify.roi_min_range_m, 1.0);
-  EXPECT_DOUBLE_EQ(d.estimator.measurer.rectify.roi_max_range_m, 8.0);
+  const RectifyOptions& dr = d.estimator.measurer.rectify;
+  EXPECT_FALSE(dr.roi_min_range_m || dr.roi_max_range_m || dr.roi_max_lateral_m);
   const DaemonConfig c = parse(std::string(kMinimal) +
                                "estimator: {tracker: block_matching, road_roi_min_m: 5, "
                                "road_roi_max_m: 20, road_roi_lateral_m: 3}\n");
   EXPECT_EQ(c.estimator.measurer.tracker.method, TrackerOptions::Method::kBlockMatching);
-  EXPECT_DOUBLE_EQ(c.estimator.measurer.rectify.roi_min_range_m, 5.0);
-  EXPECT_DOUBLE_EQ(c.estimator.measurer.rectify.roi_max_range_m, 20.0);
-  EXPECT_DOUBLE_EQ(c.estimator.measurer.rectify.roi_max_lateral_m, 3.0);
+  EXPECT_EQ(c.estimator.measurer.rectify.roi_min_range_m, 5.0);
+  EXPECT_EQ(c.estimator.measurer.rectify.roi_max_range_m, 20.0);
+  EXPECT_EQ(c.estimator.measurer.rectify.roi_max_lateral_m, 3.0);
+  const RectifyOptions one =
+      parse(std::string(kMinimal) + "estimator: {road_roi_max_m: 12, road_roi_min_m: derived}\n")
+          .estimator.measurer.rectify;
+  EXPECT_FALSE(one.roi_min_range_m.has_value());
+  EXPECT_EQ(one.roi_max_range_m, 12.0);
+  EXPECT_FALSE(one.roi_max_lateral_m.has_value());
+}
+
+// GIVEN a configuration with only the camera name and the mounting
+// WHEN parsed for vcalibd, for a replay of frames only, of frames with intrinsics (KITTI,
+//   --intrinsics), and of frames with an intrinsics: key
+// THEN vcalibd needs camera.source, frames alone need intrinsics, the others are accepted with
+//   the camera from the recording
+TEST(Config, CameraSourceIsOptionalOnlyWhenTheRecordingBringsIt) {
+  const std::string yaml =
+      "camera: {name: front}\nmounting: {yaw_deg: 2, pitch_deg: 2, roll_deg: 2, height_m: 1.815}\n";
+  DaemonConfig c;
+  std::string why;
+  EXPECT_FALSE(parseConfig(yaml, "t.yaml", "/base", &c, &why));
+  EXPECT_NE(why.find("t.yaml: camera.source: required"), std::string::npos) << why;
+  EXPECT_FALSE(parseConfig(yaml, "t.yaml", "/base", &c, &why, {true, false}));
+  EXPECT_NE(why.find("intrinsics: required: the recording brings no intrinsics"), std::string::npos)
+      << why;
+  ASSERT_TRUE(parseConfig(yaml, "t.yaml", "/base", &c, &why, {true, true})) << why;
+  EXPECT_EQ(c.camera.source, CameraConfig::Source::kRecording);
+  EXPECT_TRUE(c.intrinsics_path.empty());
+  ASSERT_TRUE(
+      parseConfig(yaml + "intrinsics: cam.yaml\n", "t.yaml", "/base", &c, &why, {true, false}))
+      << why;
+  EXPECT_EQ(c.intrinsics_path, "/base/cam.yaml");
+  // A recording does not excuse a bad source.
+  EXPECT_FALSE(parseConfig("camera: {name: f, source: \"usb:0\"}\nmounting: {height_m: 1}\n",
+                           "t.yaml", "/base", &c, &why, {true, true}));
+  EXPECT_NE(why.find("camera.source: unknown scheme"), std::string::npos) << why;
 }
 
 TEST(Config, EveryValueIsChecked) {
@@ -163,8 +198,11 @@ TEST(Config, EveryValueIsChecked) {
       {"gating: {max_vehicle_gap_ms: .nan}", "gating.max_vehicle_gap_ms: not a finite number"},
       {"estimator: {method: magic}", "estimator.method: unknown method"},
       {"estimator: {min_measurements: 0}", "estimator.min_measurements: must be >= 1"},
+      {"estimator: {road_roi_min_m: -1}", "estimator.road_roi_min_m: must be >= 0"},
+      {"estimator: {road_roi_min_m: 9, road_roi_max_m: 8}", "estimator.road_roi_max_m: must be >"},
+      {"estimator: {road_roi_max_m: 0}", "estimator.road_roi_max_m: must be >"},
+      {"estimator: {road_roi_lateral_m: derive}", "estimator.road_roi_lateral_m: not a finite"},
       {"estimator: {tracker: sift}", "estimator.tracker: unknown tracker"},
-      {"estimator: {road_roi_min_m: 9}", "estimator.road_roi_max_m: must be > road_roi_min_m"},
       {"estimator: {road_roi_lateral_m: 0}", "estimator.road_roi_lateral_m: must be > 0"},
       {"estimator: {min_measurements: 2.5}", "estimator.min_measurements: not an integer"},
       {"estimator: {drift_window_s: 0}", "estimator.drift_window_s: must be in (0, 600]"},

@@ -133,6 +133,42 @@ output: {lcm_url: "memq://", publish_rate_hz: 4}
   EXPECT_NEAR(r["timeline"].back()["t"].get<double>(), 5.0, 1e-6);
 }
 
+// GIVEN KITTI raw drive 0013 (144 frames, its own calib file and oxts) and a configuration of
+//   only the camera name and the nominal mounting (no camera.source, no intrinsics)
+// WHEN it is replayed with --kitti
+// THEN the replay succeeds with the drive's camera and motion: every frame is read, and the road
+//   ROI derived for KITTI's narrow camera (road from ~6 m) finds road: at most a quarter of the
+//   pairs given to the estimator fail in the road stage (the fixed 1-8 m ROI failed 8 of 22)
+TEST(ReplayKitti, MinimalConfigurationReplaysARawDrive) {
+  VCALIB_REQUIRE_SHARED_DATA();
+  const std::string kitti =
+      test::sharedDataDir() + "/kitti_raw/2011_09_26/2011_09_26_drive_0013_sync";
+  const std::string dir = test::scratchDir();
+  std::ofstream(dir + "/cam.yaml") << "camera: {name: front}\n"
+                                   << "mounting: {yaw_deg: 2, pitch_deg: 2, roll_deg: 2, "
+                                      "height_m: 1.815}\n";
+  ReplayOptions o;
+  o.config = dir + "/cam.yaml";
+  o.kitti = kitti;
+  o.output = dir + "/result.json";
+  o.progress = false;
+  std::string why;
+  ASSERT_EQ(runReplay(o, &why), 0) << why;
+  const nlohmann::json r = readJson(o.output);
+  EXPECT_EQ(r["frames"].get<int64_t>(), 144);
+  const int64_t used = r["frame_pairs_used"].get<int64_t>();
+  EXPECT_GE(used, 10);
+  int64_t road_failures = 0;
+  for (const char* reason : {"no_road_in_view", "too_few_road_features", "too_few_road_inliers"})
+    road_failures += r["rejections"].contains(reason) ? r["rejections"][reason].get<int64_t>() : 0;
+  EXPECT_LE(4 * road_failures, used) << r["rejections"].dump();
+  EXPECT_GT(r["measurements"].get<int64_t>(), 0);
+  // Without a recording the same configuration names the missing key.
+  o.kitti.clear();
+  EXPECT_EQ(runReplay(o, &why), kExitConfig);
+  EXPECT_NE(why.find("camera.source: required"), std::string::npos) << why;
+}
+
 TEST(ReplayKitti, NotAKittiFolderIsAnInputError) {
   const std::string dir = test::scratchDir();
   std::ofstream(dir + "/c.yaml")

@@ -11,6 +11,7 @@
 
 #include "daemon/config.h"
 #include "daemon/sim_drive.h"
+#include "drivers/recorded/intrinsics.h"
 #include "estimator/mounting.h"
 #include "replay_result.h"
 #include "test_paths.h"
@@ -28,8 +29,18 @@ output: {lcm_url: "memq://", publish_rate_hz: 4}
 using test::readJson;
 using test::resultRotation;
 
-// GIVEN a 4 s simulated drive written to disk as PNG frames and a motion CSV
-// WHEN it is replayed twice
+// A configuration without camera.source and intrinsics, otherwise kConfig's.
+const char kMinimalConfig[] = R"(
+camera: {name: t}
+mounting: {yaw_deg: 1.0, pitch_deg: 3.5, roll_deg: -0.5, height_m: 1.3}
+vehicle: {source: none}
+output: {lcm_url: "memq://", publish_rate_hz: 4}
+)";
+
+// GIVEN a 4 s simulated drive written to disk as PNG frames, a motion CSV and the scenario's
+//   intrinsics file
+// WHEN it is replayed twice: with the sim: configuration (the scenario's camera), and with a
+//   configuration without camera.source and intrinsics plus --intrinsics
 // THEN the result matches the simulator's truth and both results are identical (except timing)
 TEST(Replay, SimDriveOnDiskMatchesTruthAndIsDeterministic) {
   const std::string dir = test::scratchDir();
@@ -51,10 +62,14 @@ TEST(Replay, SimDriveOnDiskMatchesTruthAndIsDeterministic) {
     for (const VehicleSample& s : drive.simulator().vehicleSamples(-1'000'000'000, 5'000'000'000))
       csv << s.t_ns << "," << s.speed_m_s << "," << s.yaw_rate_rad_s << "\n";
   }
+  std::ofstream(dir + "/minimal.yaml") << kMinimalConfig;
+  ASSERT_TRUE(recorded::saveIntrinsicsOpenCv(dir + "/intrinsics.yaml", drive.camera(), &why))
+      << why;
   nlohmann::json results[2];
   for (int run = 0; run < 2; ++run) {
     ReplayOptions o;
-    o.config = config_path;
+    o.config = run == 0 ? config_path : dir + "/minimal.yaml";
+    if (run == 1) o.intrinsics = dir + "/intrinsics.yaml";
     o.frames_dir = dir + "/frames";
     o.motion_csv = dir + "/motion.csv";
     o.output = dir + "/result" + std::to_string(run) + ".json";
@@ -82,6 +97,9 @@ TEST(Replay, SimDriveOnDiskMatchesTruthAndIsDeterministic) {
   EXPECT_EQ(a.dump(), b.dump());
 }
 
+// GIVEN a configuration with an unknown camera scheme, and one without camera.source and
+//   intrinsics for --frames
+// WHEN replayed THEN exit code 78 naming camera.source, then intrinsics
 TEST(Replay, ConfigurationErrorIsExitCode78) {
   const std::string dir = test::scratchDir();
   std::ofstream(dir + "/bad.yaml") << "camera: {name: t, source: \"usb:0\"}\n";
@@ -91,6 +109,12 @@ TEST(Replay, ConfigurationErrorIsExitCode78) {
   std::string why;
   EXPECT_EQ(runReplay(o, &why), kExitConfig);
   EXPECT_NE(why.find("camera.source"), std::string::npos) << why;
+  // Frames without camera.source and without intrinsics: the key is named.
+  std::ofstream(dir + "/minimal.yaml") << kMinimalConfig;
+  o.config = dir + "/minimal.yaml";
+  o.frames_dir = dir;
+  EXPECT_EQ(runReplay(o, &why), kExitConfig);
+  EXPECT_NE(why.find("intrinsics: required"), std::string::npos) << why;
 }
 
 }  // namespace
