@@ -14,6 +14,7 @@
 #include "drivers/sim/simulator.h"
 #include "estimator/calibrator.h"
 #include "estimator/mounting.h"
+#include "estimator/road_roi.h"
 
 namespace {
 
@@ -111,7 +112,7 @@ void report(const char* scenario, const char* estimator, const Result& r) {
 }
 
 void run(const Case& c, bool with_baseline, const std::vector<std::string>& trackers,
-         const vcalib::BlockMatchOptions& bm) {
+         const std::vector<std::string>& rois, const vcalib::BlockMatchOptions& bm) {
   vcalib::sim::DriveSimulator sim(c.scenario);
   if (!sim.valid()) {
     std::printf("| %-14s | scenario invalid |\n", c.name.c_str());
@@ -125,13 +126,30 @@ void run(const Case& c, bool with_baseline, const std::vector<std::string>& trac
   vcalib::CalibratorOptions options;
   std::vector<Runner> runners;
   std::vector<std::string> names;
+  {
+    const vcalib::RectifyOptions& r = options.measurer.rectify;
+    const auto roi =
+        vcalib::deriveRoadRoi(c.scenario.camera, vcalib::rotationFromMounting(nominal.angles),
+                              nominal.height_m, r.roi_rule, r.givenRoi(), nullptr);
+    if (roi)
+      std::printf("| %-14s | road ROI derived from the nominal: %.2f-%.2f m, |y| <= %.2f m\n",
+                  c.name.c_str(), roi->min_range_m, roi->max_range_m, roi->max_lateral_m);
+  }
   for (const std::string& t : trackers) {
-    vcalib::CalibratorOptions o = options;
-    o.measurer.tracker.method = t == "bm" ? vcalib::TrackerOptions::Method::kBlockMatching
-                                          : vcalib::TrackerOptions::Method::kKlt;
-    o.measurer.tracker.block_matching = bm;
-    runners.push_back({vcalib::makeCalibrator(c.scenario.camera, nominal, o), {}, {}, {}, {}});
-    names.push_back(trackers.size() > 1 ? "vcalib-" + t : std::string("vcalib"));
+    for (const std::string& roi : rois) {
+      vcalib::CalibratorOptions o = options;
+      o.measurer.tracker.method = t == "bm" ? vcalib::TrackerOptions::Method::kBlockMatching
+                                            : vcalib::TrackerOptions::Method::kKlt;
+      o.measurer.tracker.block_matching = bm;
+      if (roi == "fixed") {  // the fixed road ROI used before it was derived
+        o.measurer.rectify.roi_min_range_m = 1.0;
+        o.measurer.rectify.roi_max_range_m = 8.0;
+        o.measurer.rectify.roi_max_lateral_m = 4.0;
+      }
+      runners.push_back({vcalib::makeCalibrator(c.scenario.camera, nominal, o), {}, {}, {}, {}});
+      names.push_back("vcalib" + (trackers.size() > 1 ? "-" + t : std::string()) +
+                      (rois.size() > 1 ? "-" + roi : std::string()));
+    }
   }
   if (with_baseline)
     runners.push_back(
@@ -238,6 +256,7 @@ int main(int argc, char** argv) {
   std::string only;
   bool baseline = true;
   std::vector<std::string> trackers = {"klt"};  // --tracker: the epipolar stage's tracker
+  std::vector<std::string> rois = {"derived"};  // --roi: derived, fixed (1-8 m, |y| 4 m) or both
   vcalib::BlockMatchOptions bm;                 // --bm-refine N, --bm-wide-radius N (bm only)
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--seconds") && i + 1 < argc) {
@@ -250,6 +269,16 @@ int main(int argc, char** argv) {
       bm.refine_iterations = std::atoi(argv[++i]);
     } else if (!std::strcmp(argv[i], "--bm-wide-radius") && i + 1 < argc) {
       bm.search_radius_no_prediction_px = std::atoi(argv[++i]);
+    } else if (!std::strcmp(argv[i], "--roi") && i + 1 < argc) {
+      const std::string r = argv[++i];
+      if (r == "derived" || r == "fixed")
+        rois = {r};
+      else if (r == "both")
+        rois = {"derived", "fixed"};
+      else {
+        std::fprintf(stderr, "--roi: derived, fixed or both (got '%s')\n", r.c_str());
+        return 2;
+      }
     } else if (!std::strcmp(argv[i], "--tracker") && i + 1 < argc) {
       const std::string t = argv[++i];
       if (t == "klt" || t == "bm")
@@ -264,7 +293,7 @@ int main(int argc, char** argv) {
       std::fprintf(stderr,
                    "usage: %s [--seconds S] [--scenario front_640|left_640|rear_640|"
                    "front_720_mix|front_640_step] [--no-baseline] [--tracker klt|bm|both] "
-                   "[--bm-refine N] [--bm-wide-radius N]\n",
+                   "[--roi derived|fixed|both] [--bm-refine N] [--bm-wide-radius N]\n",
                    argv[0]);
       return 2;
     }
@@ -294,6 +323,6 @@ int main(int argc, char** argv) {
               "ms/pair", "pairs", "final status");
   std::printf("|%s|\n", std::string(114, '-').c_str());
   for (const Case& c : cases(seconds))
-    if (only.empty() || only == c.name) run(c, baseline, trackers, bm);
+    if (only.empty() || only == c.name) run(c, baseline, trackers, rois, bm);
   return 0;
 }
