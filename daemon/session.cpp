@@ -23,11 +23,13 @@ void logRoadRoi(const DaemonConfig& config, const CameraModel& camera) {
                     "rejected as no_road_in_view");
     return;
   }
+  const int given = o.roi_min_range_m.has_value() + o.roi_max_range_m.has_value() +
+                    o.roi_max_lateral_m.has_value();
   VCALIB_LOG_INFO(kLog, "road ROI %.2f-%.2f m, |y| <= %.2f m (%s)", roi->min_range_m,
                   roi->max_range_m, roi->max_lateral_m,
-                  o.roi_min_range_m && o.roi_max_range_m && o.roi_max_lateral_m
-                      ? "configured"
-                      : "derived from the intrinsics and the nominal mounting");
+                  given == 3   ? "configured"
+                  : given == 0 ? "derived from the intrinsics and the nominal mounting"
+                               : "partly configured, the rest derived");
 }
 }  // namespace
 
