@@ -112,7 +112,8 @@ void report(const char* scenario, const char* estimator, const Result& r) {
 }
 
 void run(const Case& c, bool with_baseline, const std::vector<std::string>& trackers,
-         const std::vector<std::string>& rois, const vcalib::BlockMatchOptions& bm) {
+         const std::vector<std::string>& rois, double roi_ratio,
+         const vcalib::BlockMatchOptions& bm) {
   vcalib::sim::DriveSimulator sim(c.scenario);
   if (!sim.valid()) {
     std::printf("| %-14s | scenario invalid |\n", c.name.c_str());
@@ -124,6 +125,7 @@ void run(const Case& c, bool with_baseline, const std::vector<std::string>& trac
   nominal.angles.roll_deg += 2.0;
   nominal.height_m *= 1.1;
   vcalib::CalibratorOptions options;
+  options.measurer.rectify.roi_rule.max_resolution_ratio = roi_ratio;
   std::vector<Runner> runners;
   std::vector<std::string> names;
   {
@@ -217,13 +219,14 @@ void run(const Case& c, bool with_baseline, const std::vector<std::string>& trac
   }
 }
 
-std::vector<Case> cases(double seconds) {
+std::vector<Case> cases(double seconds, uint64_t seed) {
   using vcalib::sim::MotionSegment;
   std::vector<Case> out;
   auto straight = [&](Scenario s, double speed) {
     s.motion = {MotionSegment{seconds, speed, speed, 0.0}};
     s.pixel_noise_sigma = 2.0;
     s.odometer_scale = 1.01;
+    s.seed = seed;
     return s;
   };
   out.push_back({"front_640", straight(vcalib::sim::frontCameraScenario(640, 480), 15.0)});
@@ -253,6 +256,9 @@ std::vector<Case> cases(double seconds) {
 
 int main(int argc, char** argv) {
   double seconds = 30.0;
+  uint64_t seed = 1;  // --seed: the simulator's noise
+  double roi_ratio =
+      vcalib::RoadRoiRule{}.max_resolution_ratio;  // --roi-ratio: the derived far limit
   std::string only;
   bool baseline = true;
   std::vector<std::string> trackers = {"klt"};  // --tracker: the epipolar stage's tracker
@@ -261,6 +267,10 @@ int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--seconds") && i + 1 < argc) {
       seconds = std::atof(argv[++i]);
+    } else if (!std::strcmp(argv[i], "--roi-ratio") && i + 1 < argc) {
+      roi_ratio = std::atof(argv[++i]);
+    } else if (!std::strcmp(argv[i], "--seed") && i + 1 < argc) {
+      seed = std::strtoull(argv[++i], nullptr, 10);
     } else if (!std::strcmp(argv[i], "--scenario") && i + 1 < argc) {
       only = argv[++i];
     } else if (!std::strcmp(argv[i], "--no-baseline")) {
@@ -290,11 +300,12 @@ int main(int argc, char** argv) {
         return 2;
       }
     } else {
-      std::fprintf(stderr,
-                   "usage: %s [--seconds S] [--scenario front_640|left_640|rear_640|"
-                   "front_720_mix|front_640_step] [--no-baseline] [--tracker klt|bm|both] "
-                   "[--roi derived|fixed|both] [--bm-refine N] [--bm-wide-radius N]\n",
-                   argv[0]);
+      std::fprintf(
+          stderr,
+          "usage: %s [--seconds S] [--seed N] [--scenario front_640|left_640|rear_640|"
+          "front_720_mix|front_640_step] [--no-baseline] [--tracker klt|bm|both] "
+          "[--roi derived|fixed|both] [--roi-ratio R] [--bm-refine N] [--bm-wide-radius N]\n",
+          argv[0]);
       return 2;
     }
   }
@@ -305,6 +316,15 @@ int main(int argc, char** argv) {
     std::string why;
     if (!t.isValid(&why)) {
       std::fprintf(stderr, "--bm-*: %s\n", why.c_str());
+      return 2;
+    }
+  }
+  {
+    vcalib::RoadRoiRule rule;
+    rule.max_resolution_ratio = roi_ratio;
+    std::string why;
+    if (!rule.isValid(&why)) {
+      std::fprintf(stderr, "--roi-ratio: %s\n", why.c_str());
       return 2;
     }
   }
@@ -322,7 +342,7 @@ int main(int argc, char** argv) {
               "scenario", "method", "rot_deg", "h_err%", "t_cal", "t_ok", "t_rcal", "t_new",
               "ms/pair", "pairs", "final status");
   std::printf("|%s|\n", std::string(114, '-').c_str());
-  for (const Case& c : cases(seconds))
-    if (only.empty() || only == c.name) run(c, baseline, trackers, rois, bm);
+  for (const Case& c : cases(seconds, seed))
+    if (only.empty() || only == c.name) run(c, baseline, trackers, rois, roi_ratio, bm);
   return 0;
 }

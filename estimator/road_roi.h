@@ -30,8 +30,9 @@ struct RoadRoiRule {
   /// inside the image (the bottom rows for a forward camera).
   double edge_margin_frac = 0.02;
   /// Far limit: metres per pixel along the road, (rho^2 + h^2) / (f h), at most this many times
-  /// their value at the near limit (the slant distance at most sqrt(ratio) times the near one).
-  double max_resolution_ratio = 9.0;
+  /// their value at the near limit (the slant distance at most sqrt(ratio) = 2.5 times the near
+  /// one; 9 made the front camera's rotation worse, docs/BENCHMARKS.md).
+  double max_resolution_ratio = 6.25;
   double max_range_m = 30.0;   ///< far cap: the flat-road assumption holds near the car
   double max_lateral_m = 4.0;  ///< lateral cap: the road beside the car, not the next lanes
 

@@ -158,10 +158,11 @@ TEST(ReplayKitti, MinimalConfigurationReplaysARawDrive) {
   EXPECT_EQ(r["frames"].get<int64_t>(), 144);
   const int64_t used = r["frame_pairs_used"].get<int64_t>();
   EXPECT_GE(used, 10);
+  const nlohmann::json& rejections = r.at("estimator_rejections");
   int64_t road_failures = 0;
   for (const char* reason : {"no_road_in_view", "too_few_road_features", "too_few_road_inliers"})
-    road_failures += r["rejections"].contains(reason) ? r["rejections"][reason].get<int64_t>() : 0;
-  EXPECT_LE(4 * road_failures, used) << r["rejections"].dump();
+    road_failures += rejections.contains(reason) ? rejections.at(reason).get<int64_t>() : 0;
+  EXPECT_LE(4 * road_failures, used) << rejections.dump();
   EXPECT_GT(r["measurements"].get<int64_t>(), 0);
   // Without a recording the same configuration names the missing key.
   o.kitti.clear();

@@ -44,7 +44,7 @@ std::optional<RoadRoi> derive(const CameraModel& c, const MountingAngles& a, dou
 // WHEN the ROI is derived
 // THEN the near limit is the distance seen 2% of the height above the bottom edge (distortion
 //   included: the distorted camera sees nearer road), the far limit follows the resolution
-//   ratio, and the lateral limit is the 4 m cap (the road is wider than that at the far limit)
+//   ratio, and the lateral limit is what the camera sees across at the far limit
 TEST(RoadRoi, FrontCameraNearFromTheBottomRowsFarFromTheResolution) {
   const RoadRoiRule rule;
   for (const double k1 : {0.0, -0.25}) {
@@ -55,7 +55,11 @@ TEST(RoadRoi, FrontCameraNearFromTheBottomRowsFarFromTheResolution) {
     ASSERT_TRUE(roi) << why;
     EXPECT_NEAR(roi->min_range_m, near, 0.011 * near) << "k1 " << k1;  // 1% search steps
     EXPECT_NEAR(roi->max_range_m, farOf(roi->min_range_m, 1.4, rule.max_resolution_ratio), 1e-9);
-    EXPECT_DOUBLE_EQ(roi->max_lateral_m, rule.max_lateral_m);
+    // Lateral: what is seen across at the far limit, about far * sin(29 deg) (half the
+    // pinhole's horizontal field of view; wider with barrel distortion), below the 4 m cap.
+    EXPECT_LE(roi->max_lateral_m, rule.max_lateral_m);
+    EXPECT_GT(roi->max_lateral_m, 0.9 * roi->max_range_m * std::sin(29 * kDeg));
+    if (k1 == 0.0) EXPECT_LT(roi->max_lateral_m, 1.1 * roi->max_range_m * std::sin(29 * kDeg));
   }
   const double pinhole_near = derive(pinhole(640, 480, 576), {0, 5, 0}, 1.4)->min_range_m;
   EXPECT_LT(derive(pinhole(640, 480, 576, -0.25), {0, 5, 0}, 1.4)->min_range_m, pinhole_near);
@@ -65,8 +69,8 @@ TEST(RoadRoi, FrontCameraNearFromTheBottomRowsFarFromTheResolution) {
 // GIVEN KITTI's grey camera 0 (calib_cam_to_cam.txt of 2011_09_26: P_rect_00 fx 721.5 px,
 //   cy 172.9 px, 1242x375) at 1.65 m, pitched 0 and 1 deg down
 // WHEN the ROI is derived
-// THEN it is roughly the 5-20 m that works when set by hand
-TEST(RoadRoi, KittiCameraGetsTheRoadFromAboutSixToTwentyMetres) {
+// THEN it is about 6-16 m, near the 5-20 m that works when set by hand
+TEST(RoadRoi, KittiCameraGetsTheRoadFromAboutSixToSixteenMetres) {
   CameraModel cam = pinhole(1242, 375, 721.5377);
   cam.cx = 609.5593, cam.cy = 172.854;
   for (const double pitch : {0.0, 1.0}) {
@@ -77,7 +81,7 @@ TEST(RoadRoi, KittiCameraGetsTheRoadFromAboutSixToTwentyMetres) {
                 0.011 * roi->min_range_m);
     EXPECT_GT(roi->min_range_m, 5.0);
     EXPECT_LT(roi->min_range_m, 6.5);
-    EXPECT_GT(roi->max_range_m, 15.0);
+    EXPECT_GT(roi->max_range_m, 14.0);
     EXPECT_LE(roi->max_range_m, 20.0);
   }
 }
