@@ -14,6 +14,7 @@
 #include "drivers/sim/simulator.h"
 #include "estimator/calibrator.h"
 #include "estimator/mounting.h"
+#include "estimator/road_roi.h"
 
 namespace {
 
@@ -112,6 +113,7 @@ void report(const char* scenario, const char* estimator, const Result& r) {
 }
 
 void run(const Case& c, bool with_baseline, const std::vector<std::string>& trackers,
+         const std::vector<std::string>& rois, double roi_ratio,
          const vcalib::BlockMatchOptions& bm, bool allow_curves, bool with_translation_only) {
   vcalib::sim::DriveSimulator sim(c.scenario);
   if (!sim.valid()) {
@@ -125,19 +127,37 @@ void run(const Case& c, bool with_baseline, const std::vector<std::string>& trac
   nominal.height_m *= 1.1;
   vcalib::CalibratorOptions options;
   if (allow_curves) options.measurer.max_yaw_rate_rad_s = 0.1;  // 5.7 deg/s
+  options.measurer.rectify.roi_rule.max_resolution_ratio = roi_ratio;
   std::vector<Runner> runners;
   std::vector<std::string> names;
+  {
+    const vcalib::RectifyOptions& r = options.measurer.rectify;
+    const auto roi =
+        vcalib::deriveRoadRoi(c.scenario.camera, vcalib::rotationFromMounting(nominal.angles),
+                              nominal.height_m, r.roi_rule, r.givenRoi(), nullptr);
+    if (roi)
+      std::printf("| %-14s | road ROI derived from the nominal: %.2f-%.2f m, |y| <= %.2f m\n",
+                  c.name.c_str(), roi->min_range_m, roi->max_range_m, roi->max_lateral_m);
+  }
   for (const std::string& t : trackers) {
-    vcalib::CalibratorOptions o = options;
-    o.measurer.tracker.method = t == "bm" ? vcalib::TrackerOptions::Method::kBlockMatching
-                                          : vcalib::TrackerOptions::Method::kKlt;
-    o.measurer.tracker.block_matching = bm;
-    runners.push_back({vcalib::makeCalibrator(c.scenario.camera, nominal, o), {}, {}, {}, {}});
-    names.push_back(trackers.size() > 1 ? "vcalib-" + t : std::string("vcalib"));
-    if (with_translation_only) {  // paper 003's pure-translation pair model, side by side
-      o.measurer.motion.estimate_rotation = false;
+    for (const std::string& roi : rois) {
+      vcalib::CalibratorOptions o = options;
+      o.measurer.tracker.method = t == "bm" ? vcalib::TrackerOptions::Method::kBlockMatching
+                                            : vcalib::TrackerOptions::Method::kKlt;
+      o.measurer.tracker.block_matching = bm;
+      if (roi == "fixed") {  // the fixed road ROI used before it was derived
+        o.measurer.rectify.roi_min_range_m = 1.0;
+        o.measurer.rectify.roi_max_range_m = 8.0;
+        o.measurer.rectify.roi_max_lateral_m = 4.0;
+      }
       runners.push_back({vcalib::makeCalibrator(c.scenario.camera, nominal, o), {}, {}, {}, {}});
-      names.push_back(names.back() + "-transl");
+      names.push_back("vcalib" + (trackers.size() > 1 ? "-" + t : std::string()) +
+                      (rois.size() > 1 ? "-" + roi : std::string()));
+      if (with_translation_only) {  // paper 003's pure-translation pair model, side by side
+        o.measurer.motion.estimate_rotation = false;
+        runners.push_back({vcalib::makeCalibrator(c.scenario.camera, nominal, o), {}, {}, {}, {}});
+        names.push_back(names.back() + "-transl");
+      }
     }
   }
   if (with_baseline)
@@ -207,13 +227,14 @@ void run(const Case& c, bool with_baseline, const std::vector<std::string>& trac
   }
 }
 
-std::vector<Case> cases(double seconds) {
+std::vector<Case> cases(double seconds, uint64_t seed) {
   using vcalib::sim::MotionSegment;
   std::vector<Case> out;
   auto straight = [&](Scenario s, double speed) {
     s.motion = {MotionSegment{seconds, speed, speed, 0.0}};
     s.pixel_noise_sigma = 2.0;
     s.odometer_scale = 1.01;
+    s.seed = seed;
     return s;
   };
   out.push_back({"front_640", straight(vcalib::sim::frontCameraScenario(640, 480), 15.0)});
@@ -256,15 +277,23 @@ std::vector<Case> cases(double seconds) {
 
 int main(int argc, char** argv) {
   double seconds = 30.0;
+  uint64_t seed = 1;  // --seed: the simulator's noise
+  double roi_ratio =
+      vcalib::RoadRoiRule{}.max_resolution_ratio;  // --roi-ratio: the derived far limit
   std::string only;
   bool baseline = true;
   bool translation_only = false;  // --with-translation-only: also the paper-003 pair model
   bool allow_curves = false;
   std::vector<std::string> trackers = {"klt"};  // --tracker: the epipolar stage's tracker
+  std::vector<std::string> rois = {"derived"};  // --roi: derived, fixed (1-8 m, |y| 4 m) or both
   vcalib::BlockMatchOptions bm;                 // --bm-refine N, --bm-wide-radius N (bm only)
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--seconds") && i + 1 < argc) {
       seconds = std::atof(argv[++i]);
+    } else if (!std::strcmp(argv[i], "--roi-ratio") && i + 1 < argc) {
+      roi_ratio = std::atof(argv[++i]);
+    } else if (!std::strcmp(argv[i], "--seed") && i + 1 < argc) {
+      seed = std::strtoull(argv[++i], nullptr, 10);
     } else if (!std::strcmp(argv[i], "--scenario") && i + 1 < argc) {
       only = argv[++i];
     } else if (!std::strcmp(argv[i], "--with-translation-only")) {
@@ -277,6 +306,16 @@ int main(int argc, char** argv) {
       bm.refine_iterations = std::atoi(argv[++i]);
     } else if (!std::strcmp(argv[i], "--bm-wide-radius") && i + 1 < argc) {
       bm.search_radius_no_prediction_px = std::atoi(argv[++i]);
+    } else if (!std::strcmp(argv[i], "--roi") && i + 1 < argc) {
+      const std::string r = argv[++i];
+      if (r == "derived" || r == "fixed")
+        rois = {r};
+      else if (r == "both")
+        rois = {"derived", "fixed"};
+      else {
+        std::fprintf(stderr, "--roi: derived, fixed or both (got '%s')\n", r.c_str());
+        return 2;
+      }
     } else if (!std::strcmp(argv[i], "--tracker") && i + 1 < argc) {
       const std::string t = argv[++i];
       if (t == "klt" || t == "bm")
@@ -288,12 +327,13 @@ int main(int argc, char** argv) {
         return 2;
       }
     } else {
-      std::fprintf(stderr,
-                   "usage: %s [--seconds S] [--scenario front_640|left_640|rear_640|"
-                   "front_720_mix|front_640_step|front_640_real|curve_0..curve_5|curves] "
-                   "[--allow-curves] [--no-baseline] [--with-translation-only] "
-                   "[--tracker klt|bm|both] [--bm-refine N] [--bm-wide-radius N]\n",
-                   argv[0]);
+      std::fprintf(
+          stderr,
+          "usage: %s [--seconds S] [--seed N] [--scenario front_640|left_640|rear_640|"
+          "front_720_mix|front_640_step|front_640_real|curve_0..curve_5|curves] [--allow-curves] "
+          "[--no-baseline] [--with-translation-only] [--tracker klt|bm|both] "
+          "[--roi derived|fixed|both] [--roi-ratio R] [--bm-refine N] [--bm-wide-radius N]\n",
+          argv[0]);
       return 2;
     }
   }
@@ -304,6 +344,15 @@ int main(int argc, char** argv) {
     std::string why;
     if (!t.isValid(&why)) {
       std::fprintf(stderr, "--bm-*: %s\n", why.c_str());
+      return 2;
+    }
+  }
+  {
+    vcalib::RoadRoiRule rule;
+    rule.max_resolution_ratio = roi_ratio;
+    std::string why;
+    if (!rule.isValid(&why)) {
+      std::fprintf(stderr, "--roi-ratio: %s\n", why.c_str());
       return 2;
     }
   }
@@ -321,10 +370,10 @@ int main(int argc, char** argv) {
               "scenario", "method", "rot_deg", "h_err%", "t_cal", "t_ok", "t_rcal", "t_new",
               "ms/pair", "pairs", "final status");
   std::printf("|%s|\n", std::string(114, '-').c_str());
-  for (const Case& c : cases(seconds)) {
+  for (const Case& c : cases(seconds, seed)) {
     const bool curve = c.name.rfind("curve_", 0) == 0;  // only when asked for: "curves" or one
     if ((only.empty() && !curve) || only == c.name || (curve && only == "curves"))
-      run(c, baseline, trackers, bm, allow_curves, translation_only);
+      run(c, baseline, trackers, rois, roi_ratio, bm, allow_curves, translation_only);
   }
   return 0;
 }
