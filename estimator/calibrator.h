@@ -25,7 +25,7 @@ struct CalibratorOptions {
   double invalid_hysteresis_deg = 1.0;
   // Convergence.
   int min_measurements = 60;    ///< accepted measurements before "calibrated"
-  double max_spread_deg = 0.5;  ///< spread per axis allowed for "calibrated"
+  double max_spread_deg = 1.0;  ///< spread per axis allowed for "calibrated"
   // Drift detection.
   double drift_threshold_deg = 0.5;   ///< recent measurements vs estimate
   double drift_min_duration_s = 3.0;  ///< for at least this long

@@ -30,7 +30,7 @@ gating:
 estimator:
   method: vcalib
   min_measurements: 60
-  max_spread_deg: 0.5
+  max_spread_deg: 1.0
 drift:
   warning_deg: 1.0
   alarm_deg: 2.0

@@ -1,5 +1,5 @@
-// Today's estimator on real-car motion (sim "real"): per-pair t_c bias vs the body rotation, and
-// the final rotation error against the calm front drive.
+// Real-car motion (sim "real"): the pure-translation pair model (paper 003) is biased by the body
+// rotation, the rotation-aware one is not; per pair and at the end of a drive.
 #include <cmath>
 #include <cstdio>
 #include <vector>
@@ -29,23 +29,25 @@ double correlation(const std::vector<double>& a, const std::vector<double>& b) {
   return sab / std::sqrt(saa * sbb);
 }
 
-/// Measurer options that let curve pairs through (the daemon's gate is separate).
-MeasurerOptions curvesAllowed() {
+/// Measurer options that let curve pairs through (the daemon's gate is separate), with the pair
+/// rotation estimated (today's estimator) or not (paper 003's pure-translation model).
+MeasurerOptions curvesAllowed(bool pair_rotation) {
   MeasurerOptions o;
   o.max_yaw_rate_rad_s = 0.1;  // 5.7 deg/s: every pair of the "real" drive
+  o.motion.estimate_rotation = pair_rotation;
   return o;
 }
 
-/// Per-pair t_c errors of today's measurer against the truth, in camera coordinates.
+/// Per-pair t_c errors of the measurer against the truth, in camera coordinates.
 struct PairErrors {
   std::vector<double> err_u, err_v;          ///< t_c error along camera x and y, rad
   std::vector<double> pitch_rate, yaw_rate;  ///< body rates over the pair, rad/s
   double rms_deg = 0.0;                      ///< RMS angle between measured and true t_c
 };
 
-PairErrors measurePairs(const test::RenderedDrive& d) {
+PairErrors measurePairs(const test::RenderedDrive& d, bool pair_rotation) {
   const sim::Scenario& sc = d.simulator().scenario();
-  PairMeasurer measurer(sc.camera, curvesAllowed());
+  PairMeasurer measurer(sc.camera, curvesAllowed(pair_rotation));
   PairErrors e;
   double sum2 = 0.0;
   for (size_t i = 0; i < d.pairs(); ++i) {
@@ -68,33 +70,44 @@ PairErrors measurePairs(const test::RenderedDrive& d) {
 
 // GIVEN 5 s of the "real" drive (320x240; body pitch/roll like KITTI's OXTS, curves, lever arm)
 // and 5 s of the calm front drive
-// WHEN today's per-pair measurer (a purely translating camera: paper 003 eq. 15) measures t_c for
-// every pair (curves allowed) and it is compared with the true motion direction at the pair's
-// mid time (sim::PairTruth::t_c_mid)
-// THEN on the real drive its vertical error follows the body pitch rate and its horizontal error
-// the yaw rate (the rotation between the frames is read as translation), and its RMS error is
-// several times the calm drive's. This documents today's bias: a rotation-aware per-pair
-// estimator should turn it into |correlation| < 0.3 and an RMS error near the calm drive's.
-TEST(RealMotionBias, PairTranslationErrorFollowsTheBodyRotation) {
+// WHEN the per-pair measurer measures t_c for every pair (curves allowed), with paper 003's
+// purely translating camera (eq. 15) and with the pair rotation estimated, and it is compared
+// with the true motion direction at the pair's mid time (sim::PairTruth::t_c_mid)
+// THEN the pure-translation model's vertical error follows the body pitch rate and its horizontal
+// error the yaw rate (the rotation between the frames is read as translation), its RMS error
+// several times the calm drive's; the rotation-aware model's errors do not follow the rates
+// (|correlation| < 0.3) and its RMS error is within 1.5 x the calm drive's
+TEST(RealMotionBias, PairTranslationErrorFollowsTheBodyRotationUnlessEstimated) {
   const test::RenderedDrive real(sim::scenarioByName("real", 320, 240), 90, 151);
   const test::RenderedDrive calm(sim::scenarioByName("front", 320, 240), 90, 151);
-  const PairErrors r = measurePairs(real), c = measurePairs(calm);
-  ASSERT_GT(r.err_u.size(), 120u);
-  ASSERT_GT(c.err_u.size(), 120u);
-  const double corr_pitch = correlation(r.err_v, r.pitch_rate);
-  const double corr_yaw = correlation(r.err_u, r.yaw_rate);
-  std::printf(
-      "real: %zu pairs, t_c RMS error %.3f deg, corr(vertical error, pitch rate) %.2f, "
-      "corr(horizontal error, yaw rate) %.2f; calm: %zu pairs, RMS %.3f deg\n",
-      r.err_u.size(), r.rms_deg, corr_pitch, corr_yaw, c.err_u.size(), c.rms_deg);
-  EXPECT_GT(std::abs(corr_pitch), 0.5);
-  EXPECT_GT(std::abs(corr_yaw), 0.4);
-  EXPECT_GT(r.rms_deg, 2.0 * c.rms_deg);
+  for (const bool pair_rotation : {false, true}) {
+    SCOPED_TRACE(pair_rotation ? "rotation-aware" : "pure translation");
+    const PairErrors r = measurePairs(real, pair_rotation), c = measurePairs(calm, pair_rotation);
+    ASSERT_GT(r.err_u.size(), 120u);
+    ASSERT_GT(c.err_u.size(), 120u);
+    const double corr_pitch = correlation(r.err_v, r.pitch_rate);
+    const double corr_yaw = correlation(r.err_u, r.yaw_rate);
+    std::printf(
+        "%s: real: %zu pairs, t_c RMS error %.3f deg, corr(vertical error, pitch rate) %.2f, "
+        "corr(horizontal error, yaw rate) %.2f; calm: %zu pairs, RMS %.3f deg\n",
+        pair_rotation ? "rotation-aware" : "pure translation", r.err_u.size(), r.rms_deg,
+        corr_pitch, corr_yaw, c.err_u.size(), c.rms_deg);
+    if (!pair_rotation) {
+      EXPECT_GT(std::abs(corr_pitch), 0.5);
+      EXPECT_GT(std::abs(corr_yaw), 0.4);
+      EXPECT_GT(r.rms_deg, 2.0 * c.rms_deg);
+    } else {
+      EXPECT_LT(std::abs(corr_pitch), 0.3);
+      EXPECT_LT(std::abs(corr_yaw), 0.3);
+      EXPECT_LT(r.rms_deg, 1.5 * c.rms_deg);
+    }
+  }
 }
 
-/// Final rotation error (deg) of today's calibrator fed every pair of the drive, curves allowed,
+/// Final rotation error (deg) of the calibrator fed every pair of the drive, curves allowed,
 /// from an initial guess 2 deg off in every angle and 10% off in height.
-double finalRotationErrorDeg(const test::RenderedDrive& d, std::string* status) {
+double finalRotationErrorDeg(const test::RenderedDrive& d, bool pair_rotation,
+                             std::string* status) {
   const sim::Scenario& sc = d.simulator().scenario();
   Mounting nominal = sc.mounting;
   nominal.angles.yaw_deg += 2.0;
@@ -102,7 +115,7 @@ double finalRotationErrorDeg(const test::RenderedDrive& d, std::string* status) 
   nominal.angles.roll_deg += 2.0;
   nominal.height_m *= 1.1;
   CalibratorOptions options;
-  options.measurer = curvesAllowed();
+  options.measurer = curvesAllowed(pair_rotation);
   auto cal = makeCalibrator(sc.camera, nominal, options);
   if (!cal) return NAN;
   for (size_t i = 0; i < d.pairs(); ++i)
@@ -112,21 +125,30 @@ double finalRotationErrorDeg(const test::RenderedDrive& d, std::string* status) 
 }
 
 // GIVEN 8 s of the "real" drive and of the calm front drive (320x240)
-// WHEN today's calibrator is fed every pair (curves allowed in the measurer)
-// THEN it ends near the truth on the calm drive (< 0.2 deg) but clearly further on the real one
-// (the bias seen on KITTI: 0.4-0.5 deg there). Documents today's estimator; the rotation-aware
-// estimator should end within the calm drive's error here too.
-TEST(RealMotionBias, CalibratorEndsFurtherFromTheTruthOnRealMotion) {
-  std::string real_status, calm_status;
-  const double real = finalRotationErrorDeg(
-      test::RenderedDrive(sim::scenarioByName("real", 320, 240), 60, 241), &real_status);
-  const double calm = finalRotationErrorDeg(
-      test::RenderedDrive(sim::scenarioByName("front", 320, 240), 60, 241), &calm_status);
-  std::printf("final rotation error: real %.3f deg (%s), calm front %.3f deg (%s)\n", real,
-              real_status.c_str(), calm, calm_status.c_str());
-  EXPECT_LT(calm, 0.2);
-  EXPECT_GT(real, 2.0 * calm);
-  EXPECT_GT(real, 0.1);
+// WHEN the calibrator is fed every pair (curves allowed in the measurer), with the pure-translation
+// pair model and with the rotation-aware one
+// THEN both end near the truth on the calm drive (< 0.2 deg); on the real drive the
+// pure-translation model ends clearly further (the bias seen on KITTI: 0.4-0.5 deg there), the
+// rotation-aware one within the calm drive's bound
+TEST(RealMotionBias, CalibratorIsBiasedOnRealMotionUnlessThePairRotationIsEstimated) {
+  const test::RenderedDrive real_drive(sim::scenarioByName("real", 320, 240), 60, 241);
+  const test::RenderedDrive calm_drive(sim::scenarioByName("front", 320, 240), 60, 241);
+  for (const bool pair_rotation : {false, true}) {
+    SCOPED_TRACE(pair_rotation ? "rotation-aware" : "pure translation");
+    std::string real_status, calm_status;
+    const double real = finalRotationErrorDeg(real_drive, pair_rotation, &real_status);
+    const double calm = finalRotationErrorDeg(calm_drive, pair_rotation, &calm_status);
+    std::printf("%s: final rotation error: real %.3f deg (%s), calm front %.3f deg (%s)\n",
+                pair_rotation ? "rotation-aware" : "pure translation", real, real_status.c_str(),
+                calm, calm_status.c_str());
+    EXPECT_LT(calm, 0.2);
+    if (!pair_rotation) {
+      EXPECT_GT(real, 2.0 * calm);
+      EXPECT_GT(real, 0.1);
+    } else {
+      EXPECT_LT(real, 0.2);
+    }
+  }
 }
 
 }  // namespace
