@@ -59,9 +59,12 @@ int main(int argc, char** argv) {
   const char* drives[] = {"2011_09_26_drive_0013_sync", "2011_09_26_drive_0001_sync"};
   const struct {
     const char* name;
-    const char* yaml;
-  } gatings[] = {{"defaults", ""},
-                 {"3 deg/s, 1 m/s^2", "gating: {max_yaw_rate_deg_s: 3, max_accel_m_s2: 1}"}};
+    const char* yaml;       // appended to the configuration
+    const char* estimator;  // appended to its estimator keys
+  } gatings[] = {{"defaults (3 deg/s, 1 m/s^2)", "", ""},
+                 {"straight (0.573 deg/s, 0.5 m/s^2)",
+                  "gating: {max_yaw_rate_deg_s: 0.573, max_accel_m_s2: 0.5}", ""},
+                 {"defaults, pure-translation pairs", "", ", pair_rotation: false"}};
   const char* methods[] = {"vcalib", "opencv-baseline"};
   const std::string scratch =
       (std::filesystem::temp_directory_path() / ("real_drive_accuracy." + std::to_string(getpid())))
@@ -85,8 +88,9 @@ int main(int argc, char** argv) {
       for (const char* method : methods) {
         nlohmann::json result;
         const auto t0 = std::chrono::steady_clock::now();
-        if (!vcalib::test::replayDrive(dir, vcalib::test::realDriveConfig(ref, method, gating.yaml),
-                                       scratch, &result, &why)) {
+        if (!vcalib::test::replayDrive(
+                dir, vcalib::test::realDriveConfig(ref, method, gating.yaml, gating.estimator),
+                scratch, &result, &why)) {
           std::fprintf(stderr, "real_drive_accuracy: %s\n", why.c_str());
           return 1;
         }

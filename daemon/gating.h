@@ -12,10 +12,10 @@ namespace vcalib {
 
 /// Thresholds of the gates (configuration `gating:`).
 struct GateOptions {
-  double min_speed_m_s = 5.0;                 ///< slower pairs carry too little translation
+  double min_speed_m_s = 5.0;  ///< slower pairs carry too little translation
   /// |yaw rate| above this is not a gentle curve (3 deg/s: docs/BENCHMARKS.md "Curves")
   double max_yaw_rate_rad_s = 3.0 * M_PI / 180.0;
-  double max_accel_m_s2 = 1.0;  ///< |acceleration| above this pitches the body
+  double max_accel_m_s2 = 1.0;                ///< |acceleration| above this pitches the body
   int64_t max_vehicle_gap_ns = 200'000'000;   ///< vehicle data older or sparser than this is stale
   int64_t max_vehicle_wait_ns = 150'000'000;  ///< a frame waits this long for the covering sample
   bool require_vehicle = true;  ///< false: no vehicle source, only the frame gates apply

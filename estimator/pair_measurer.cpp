@@ -128,10 +128,10 @@ PairMeasurement PairMeasurer::Impl::measure(const Frame& prev, const Frame& cur,
     const Eigen::Vector3d ray(m.x(), m.y(), 1.0);
     const double up = r3_prior.dot(ray);
     // Road points move by the predicted translation, points above the horizon by the rotation.
-    const Eigen::Vector3d M1 = up < -1e-3
-                                   ? Eigen::Vector3d(R_prior_pair * ray * (-height_prior_m / up) -
-                                                     ds_pred * r1_prior)
-                                   : Eigen::Vector3d(R_prior_pair * ray);
+    const Eigen::Vector3d M1 =
+        up < -1e-3
+            ? Eigen::Vector3d(R_prior_pair * ray * (-height_prior_m / up) - ds_pred * r1_prior)
+            : Eigen::Vector3d(R_prior_pair * ray);
     Eigen::Vector2d px;
     if (!cam.projectPoint(M1, &px)) return false;
     *q = cv::Point2f(static_cast<float>(px.x()), static_cast<float>(px.y()));

@@ -45,13 +45,13 @@ struct PairMeasurement {
 
 /// Every tunable of the per-pair stages, with defaults (see docs/estimator.md).
 struct MeasurerOptions {
-  TrackerOptions tracker;            ///< corners + KLT (epipolar stage input)
-  PairMotionOptions motion;          ///< rotation + t_c: derotation, 2-point RANSAC, refinement
-  RectifyOptions rectify;            ///< virtual camera, road ROI, map cache
-  DisparityOptions disparity;        ///< road features and 1-D SSD disparities
-  RoadRotationOptions rotation;      ///< R_e and theta from the road features
-  double min_distance_m = 0.05;      ///< known travelled distance below this: "no_motion"
-  double max_yaw_rate_rad_s = 0.1;   ///< |known yaw rate| above this: "turning"
+  TrackerOptions tracker;           ///< corners + KLT (epipolar stage input)
+  PairMotionOptions motion;         ///< rotation + t_c: derotation, 2-point RANSAC, refinement
+  RectifyOptions rectify;           ///< virtual camera, road ROI, map cache
+  DisparityOptions disparity;       ///< road features and 1-D SSD disparities
+  RoadRotationOptions rotation;     ///< R_e and theta from the road features
+  double min_distance_m = 0.05;     ///< known travelled distance below this: "no_motion"
+  double max_yaw_rate_rad_s = 0.1;  ///< |known yaw rate| above this: "turning"
   double default_theta = 0.2;  ///< delta_s / h assumed for the first flow prediction (no speed)
   /// Rectify around the pair's own t_c (true) or the prior's motion direction (false).
   bool rectify_with_pair_direction = true;

@@ -47,7 +47,8 @@ Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
 }
 
 // Signed Sampson residual of x1^T E x0 (normalised units); NaN when degenerate.
-double signedSampson(const Eigen::Matrix3d& E, const Eigen::Vector2d& m, const Eigen::Vector2d& m1) {
+double signedSampson(const Eigen::Matrix3d& E, const Eigen::Vector2d& m,
+                     const Eigen::Vector2d& m1) {
   const Eigen::Vector3d x0(m.x(), m.y(), 1.0), x1(m1.x(), m1.y(), 1.0);
   const Eigen::Vector3d Ex0 = E * x0, Etx1 = E.transpose() * x1;
   const double den = Ex0.head<2>().squaredNorm() + Etx1.head<2>().squaredNorm();
@@ -57,7 +58,8 @@ double signedSampson(const Eigen::Matrix3d& E, const Eigen::Vector2d& m, const E
 
 // Two unit vectors orthogonal to t (and to each other).
 Eigen::Matrix<double, 3, 2> tangentBasis(const Eigen::Vector3d& t) {
-  const Eigen::Vector3d a = std::abs(t.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+  const Eigen::Vector3d a =
+      std::abs(t.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
   Eigen::Matrix<double, 3, 2> B;
   B.col(0) = t.cross(a).normalized();
   B.col(1) = t.cross(B.col(0));
@@ -133,10 +135,11 @@ PairMotionResult estimatePairMotion(const std::vector<Eigen::Vector2d>& m_prev,
   const Eigen::Vector3d u = up_c.normalized();
   // Per-pair sigmas from the rate sigmas; a missing interval counts as 0.1 s (10 Hz).
   const double dt = dt_s > 0 && std::isfinite(dt_s) ? dt_s : 0.1;
-  const double s_yaw = o.prior_yaw_rate_sigma_rad_s * dt, s_tilt = o.prior_tilt_rate_sigma_rad_s * dt;
-  const Eigen::Matrix3d prior_info = u * u.transpose() / (s_yaw * s_yaw) +
-                                     (Eigen::Matrix3d::Identity() - u * u.transpose()) /
-                                         (s_tilt * s_tilt);
+  const double s_yaw = o.prior_yaw_rate_sigma_rad_s * dt,
+               s_tilt = o.prior_tilt_rate_sigma_rad_s * dt;
+  const Eigen::Matrix3d prior_info =
+      u * u.transpose() / (s_yaw * s_yaw) +
+      (Eigen::Matrix3d::Identity() - u * u.transpose()) / (s_tilt * s_tilt);
   const double gate = 2.0 * o.translation.inlier_threshold_px / focal_px;
   Eigen::Vector3d omega = o.estimate_rotation ? omega_prior_c : Eigen::Vector3d::Zero();
   std::vector<Eigen::Vector2d> a(n), b(n);

@@ -29,8 +29,8 @@ struct RotatedPair {
   bool road = false;
 };
 
-RotatedPair moveRotated(const std::vector<Eigen::Vector3d>& P, const Eigen::Vector3d& r1,
-                        double ds, const Eigen::Vector3d& omega) {
+RotatedPair moveRotated(const std::vector<Eigen::Vector3d>& P, const Eigen::Vector3d& r1, double ds,
+                        const Eigen::Vector3d& omega) {
   RotatedPair s;
   const Eigen::Matrix3d R = rotationExp(omega);
   for (const Eigen::Vector3d& M : P) {
@@ -134,8 +134,8 @@ TEST(PairMotion, NoisyTracksWithOutliers) {
     }
     const Eigen::Vector3d up = mnt.R_VtoC.col(2), hint = -mnt.R_VtoC.col(0);
     const Eigen::Vector3d truth = midFrameDirection(mnt.R_VtoC.col(0), w);
-    const PairMotionResult r = estimatePairMotion(s.m_prev, s.m_cur, kFocal, Eigen::Vector3d::Zero(),
-                                                  up, kDt, hint, PairMotionOptions{});
+    const PairMotionResult r = estimatePairMotion(
+        s.m_prev, s.m_cur, kFocal, Eigen::Vector3d::Zero(), up, kDt, hint, PairMotionOptions{});
     ASSERT_TRUE(r.ok) << r.rejection;
     const Eigen::Matrix3d R = rotationExp(w);
     const Eigen::Vector3d t = -(R * mnt.R_VtoC.col(0));
@@ -146,8 +146,8 @@ TEST(PairMotion, NoisyTracksWithOutliers) {
     }
     err_w.push_back((r.omega_c - w).norm() / kDeg);
     err_t.push_back(angleDeg(r.translation.t_c, truth));
-    const PairMotionResult p = estimatePairMotion(s.m_prev, s.m_cur, kFocal,
-                                                  Eigen::Vector3d::Zero(), up, kDt, hint, pure);
+    const PairMotionResult p =
+        estimatePairMotion(s.m_prev, s.m_cur, kFocal, Eigen::Vector3d::Zero(), up, kDt, hint, pure);
     ASSERT_TRUE(p.ok) << p.rejection;
     err_pure.push_back(angleDeg(p.translation.t_c, truth));
   }
@@ -168,8 +168,8 @@ TEST(PairMotion, LargeRotationIsRejected) {
   const Eigen::Vector3d up = mnt.R_VtoC.col(2);
   const Eigen::Vector3d w = 5.0 * kDeg * up;
   const RotatedPair s = scene(rng, mnt, w);
-  const PairMotionResult r =
-      estimatePairMotion(s.m_prev, s.m_cur, kFocal, w, up, kDt, -mnt.R_VtoC.col(0), PairMotionOptions{});
+  const PairMotionResult r = estimatePairMotion(s.m_prev, s.m_cur, kFocal, w, up, kDt,
+                                                -mnt.R_VtoC.col(0), PairMotionOptions{});
   EXPECT_FALSE(r.ok);
   EXPECT_EQ(r.rejection, "rotation_too_large");
 }
@@ -185,7 +185,8 @@ TEST(PairMotion, RoadHomographyOfARotatedPair) {
     const test::SyntheticMount mnt = test::randomMount(rng, c.yaw, c.pitch);
     const Eigen::Vector3d w = randomRotation(rng);
     const double ds = 0.8;
-    const RotatedPair s = moveRotated(test::randomRoadPoints(rng, mnt, 60), mnt.R_VtoC.col(0), ds, w);
+    const RotatedPair s =
+        moveRotated(test::randomRoadPoints(rng, mnt, 60), mnt.R_VtoC.col(0), ds, w);
     ASSERT_GT(s.m_prev.size(), 20u);
     const Eigen::Matrix3d R_half = rotationExp(0.5 * w);
     const Eigen::Vector3d r1m = R_half * mnt.R_VtoC.col(0), r3m = R_half * mnt.R_VtoC.col(2);
@@ -194,15 +195,15 @@ TEST(PairMotion, RoadHomographyOfARotatedPair) {
         R_half * (Eigen::Matrix3d::Identity() + theta * r1m * r3m.transpose()) * R_half;
     std::vector<Eigen::Vector3d> ray0, ray1;
     for (size_t i = 0; i < s.m_prev.size(); ++i) {
-      const Eigen::Vector3d x0(s.m_prev[i].x(), s.m_prev[i].y(), 1), x1(s.m_cur[i].x(), s.m_cur[i].y(), 1);
+      const Eigen::Vector3d x0(s.m_prev[i].x(), s.m_prev[i].y(), 1),
+          x1(s.m_cur[i].x(), s.m_cur[i].y(), 1);
       const Eigen::Vector3d Hx = H * x0;
       EXPECT_LT((Hx.head<2>() / Hx.z() - s.m_cur[i]).norm(), 1e-12);
       ray0.push_back(R_half * x0);
       ray1.push_back(R_half.transpose() * x1);
     }
     const RoadRotationResult rr =
-        estimateRoadRotation(-r1m, -r3m, ray0, ray1,
-                             kFocal, RoadRotationOptions{});
+        estimateRoadRotation(-r1m, -r3m, ray0, ray1, kFocal, RoadRotationOptions{});
     ASSERT_TRUE(rr.ok) << rr.rejection;
     EXPECT_LT((rr.R_VtoC.col(0) - r1m).norm(), 1e-9);
     EXPECT_LT((rr.R_VtoC.col(2) - r3m).norm(), 1e-9);

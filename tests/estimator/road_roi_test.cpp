@@ -59,7 +59,9 @@ TEST(RoadRoi, FrontCameraNearFromTheBottomRowsFarFromTheResolution) {
     // pinhole's horizontal field of view; wider with barrel distortion), below the 4 m cap.
     EXPECT_LE(roi->max_lateral_m, rule.max_lateral_m);
     EXPECT_GT(roi->max_lateral_m, 0.9 * roi->max_range_m * std::sin(29 * kDeg));
-    if (k1 == 0.0) EXPECT_LT(roi->max_lateral_m, 1.1 * roi->max_range_m * std::sin(29 * kDeg));
+    if (k1 == 0.0) {
+      EXPECT_LT(roi->max_lateral_m, 1.1 * roi->max_range_m * std::sin(29 * kDeg));
+    }
   }
   const double pinhole_near = derive(pinhole(640, 480, 576), {0, 5, 0}, 1.4)->min_range_m;
   EXPECT_LT(derive(pinhole(640, 480, 576, -0.25), {0, 5, 0}, 1.4)->min_range_m, pinhole_near);

@@ -25,7 +25,7 @@ RealDriveReference referenceOf(const KittiDriveTruth& truth, double fallback_hei
 }
 
 std::string realDriveConfig(const RealDriveReference& ref, const std::string& method,
-                            const std::string& extra) {
+                            const std::string& extra, const std::string& estimator_extra) {
   constexpr double kOff_deg = 2.0, kHeightFactor = 1.1;
   const MountingAngles a = mountingFromRotation(ref.R_VtoC);
   char mounting[160];
@@ -33,13 +33,11 @@ std::string realDriveConfig(const RealDriveReference& ref, const std::string& me
                 "mounting: {yaw_deg: %.4f, pitch_deg: %.4f, roll_deg: %.4f, height_m: %.4f}\n",
                 a.yaw_deg + kOff_deg, a.pitch_deg + kOff_deg, a.roll_deg + kOff_deg,
                 ref.height_m * kHeightFactor);
-  // Today's replay needs the camera source, no vehicle source and the road ROI of KITTI's
-  // narrow-angle camera (road visible from ~6 m) spelled out.
-  return "camera: {name: kitti, source: \"sim:front\", fps: 10}\n" + std::string(mounting) +
-         "vehicle: {source: none}\n"
-         "estimator: {method: " +
-         method +
-         ", road_roi_min_m: 5, road_roi_max_m: 20}\n"
+  // The README's minimal configuration: the drive brings its camera and motion, the road ROI is
+  // derived; the method, and no LCM traffic from a test.
+  return "camera: {name: kitti}\n" + std::string(mounting) + "estimator: {method: " + method +
+         estimator_extra +
+         "}\n"
          "output: {lcm_url: \"memq://\", publish_rate_hz: 4}\n" +
          extra + "\n";
 }

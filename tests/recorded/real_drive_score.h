@@ -38,9 +38,10 @@ RealDriveReference referenceOf(const KittiDriveTruth& truth, double fallback_hei
 
 /// The minimal replay configuration (README) for a KITTI raw drive: the nominal mounting 2 deg
 /// off the reference in each of yaw, pitch and roll and the height 10% high; `extra` is appended
-/// as more YAML lines (e.g. "gating: {max_yaw_rate_deg_s: 3}").
+/// as more YAML lines (e.g. "gating: {max_yaw_rate_deg_s: 3}"), `estimator_extra` to the
+/// estimator's keys (e.g. ", pair_rotation: false").
 std::string realDriveConfig(const RealDriveReference& ref, const std::string& method,
-                            const std::string& extra);
+                            const std::string& extra, const std::string& estimator_extra = "");
 
 /// The scores of one result.
 struct ReplayScore {
