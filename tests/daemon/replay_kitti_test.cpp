@@ -181,140 +181,142 @@ output: {lcm_url: "memq://", publish_rate_hz: 4}
     EXPECT_EQ(counter(r, "vehicle_data_stale"), 0) << r["gate_rejections"].dump();
     expectOneVerdictPerPair(r);
   }
-  // GIVEN KITTI raw drive 0013 (144 frames, its own calib file and oxts) and a configuration of
-  //   only the camera name and the nominal mounting (no camera.source, no intrinsics)
-  // WHEN it is replayed with --kitti
-  // THEN the replay succeeds with the drive's camera and motion: every frame is read, and the road
-  //   ROI derived for KITTI's narrow camera (road from ~6 m) finds road: at most a quarter of the
-  //   pairs given to the estimator fail in the road stage (the fixed 1-8 m ROI failed 8 of 22)
-  TEST(ReplayKitti, MinimalConfigurationReplaysARawDrive) {
-    VCALIB_REQUIRE_SHARED_DATA();
-    const std::string kitti =
-        test::sharedDataDir() + "/kitti_raw/2011_09_26/2011_09_26_drive_0013_sync";
-    const std::string dir = test::scratchDir();
-    std::ofstream(dir + "/cam.yaml") << "camera: {name: front}\n"
-                                     << "mounting: {yaw_deg: 2, pitch_deg: 2, roll_deg: 2, "
-                                        "height_m: 1.815}\n";
-    ReplayOptions o;
-    o.config = dir + "/cam.yaml";
-    o.kitti = kitti;
-    o.output = dir + "/result.json";
-    o.progress = false;
-    std::string why;
-    ASSERT_EQ(runReplay(o, &why), 0) << why;
-    const nlohmann::json r = readJson(o.output);
-    EXPECT_EQ(r["frames"].get<int64_t>(), 144);
-    const int64_t used = r["frame_pairs_used"].get<int64_t>();
-    EXPECT_GE(used, 10);
-    const nlohmann::json& rejections = r.at("estimator_rejections");
-    int64_t road_failures = 0;
-    for (const char* reason : {"no_road_in_view", "too_few_road_features", "too_few_road_inliers"})
-      road_failures += rejections.contains(reason) ? rejections.at(reason).get<int64_t>() : 0;
-    EXPECT_LE(4 * road_failures, used) << rejections.dump();
-    EXPECT_GT(r["measurements"].get<int64_t>(), 0);
-    // Without a recording the same configuration names the missing key.
-    o.kitti.clear();
-    EXPECT_EQ(runReplay(o, &why), kExitConfig);
-    EXPECT_NE(why.find("camera.source: required"), std::string::npos) << why;
-  }
+}
 
-  TEST(ReplayKitti, NotAKittiFolderIsAnInputError) {
-    const std::string dir = test::scratchDir();
-    std::ofstream(dir + "/c.yaml")
-        << "camera: {name: t, source: \"sim:front\"}\n"
-        << "mounting: {yaw_deg: 0, pitch_deg: 0, roll_deg: 0, height_m: 1.5}\n";
-    std::filesystem::create_directories(dir + "/frames");
-    ReplayOptions o;
-    o.config = dir + "/c.yaml";
-    o.kitti = dir + "/frames";
-    o.output = dir + "/r.json";
-    o.progress = false;
-    std::string why;
-    EXPECT_EQ(runReplay(o, &why), 66);
-    EXPECT_NE(why.find(dir + "/frames: not a KITTI drive"), std::string::npos) << why;
-  }
+// GIVEN KITTI raw drive 0013 (144 frames, its own calib file and oxts) and a configuration of
+//   only the camera name and the nominal mounting (no camera.source, no intrinsics)
+// WHEN it is replayed with --kitti
+// THEN the replay succeeds with the drive's camera and motion: every frame is read, and the road
+//   ROI derived for KITTI's narrow camera (road from ~6 m) finds road: at most a quarter of the
+//   pairs given to the estimator fail in the road stage (the fixed 1-8 m ROI failed 8 of 22)
+TEST(ReplayKitti, MinimalConfigurationReplaysARawDrive) {
+  VCALIB_REQUIRE_SHARED_DATA();
+  const std::string kitti =
+      test::sharedDataDir() + "/kitti_raw/2011_09_26/2011_09_26_drive_0013_sync";
+  const std::string dir = test::scratchDir();
+  std::ofstream(dir + "/cam.yaml") << "camera: {name: front}\n"
+                                   << "mounting: {yaw_deg: 2, pitch_deg: 2, roll_deg: 2, "
+                                      "height_m: 1.815}\n";
+  ReplayOptions o;
+  o.config = dir + "/cam.yaml";
+  o.kitti = kitti;
+  o.output = dir + "/result.json";
+  o.progress = false;
+  std::string why;
+  ASSERT_EQ(runReplay(o, &why), 0) << why;
+  const nlohmann::json r = readJson(o.output);
+  EXPECT_EQ(r["frames"].get<int64_t>(), 144);
+  const int64_t used = r["frame_pairs_used"].get<int64_t>();
+  EXPECT_GE(used, 10);
+  const nlohmann::json& rejections = r.at("estimator_rejections");
+  int64_t road_failures = 0;
+  for (const char* reason : {"no_road_in_view", "too_few_road_features", "too_few_road_inliers"})
+    road_failures += rejections.contains(reason) ? rejections.at(reason).get<int64_t>() : 0;
+  EXPECT_LE(4 * road_failures, used) << rejections.dump();
+  EXPECT_GT(r["measurements"].get<int64_t>(), 0);
+  // Without a recording the same configuration names the missing key.
+  o.kitti.clear();
+  EXPECT_EQ(runReplay(o, &why), kExitConfig);
+  EXPECT_NE(why.find("camera.source: required"), std::string::npos) << why;
+}
 
-  std::string fmt(const char* f, double a) {
-    char buf[64];
-    std::snprintf(buf, sizeof buf, f, a);
-    return buf;
-  }
+TEST(ReplayKitti, NotAKittiFolderIsAnInputError) {
+  const std::string dir = test::scratchDir();
+  std::ofstream(dir + "/c.yaml")
+      << "camera: {name: t, source: \"sim:front\"}\n"
+      << "mounting: {yaw_deg: 0, pitch_deg: 0, roll_deg: 0, height_m: 1.5}\n";
+  std::filesystem::create_directories(dir + "/frames");
+  ReplayOptions o;
+  o.config = dir + "/c.yaml";
+  o.kitti = dir + "/frames";
+  o.output = dir + "/r.json";
+  o.progress = false;
+  std::string why;
+  EXPECT_EQ(runReplay(o, &why), 66);
+  EXPECT_NE(why.find(dir + "/frames: not a KITTI drive"), std::string::npos) << why;
+}
 
-  // GIVEN a 4 s simulated drive written in the KITTI raw layout (image_00/data PNGs with
-  //   timestamps.txt in KITTI date-time, oxts/data with vf and wu from the simulator's true motion,
-  //   calib_cam_to_cam.txt in the date folder with the simulator's intrinsics as K_00/D_00)
-  // WHEN it is replayed with --kitti and a configuration without intrinsics or vehicle data
-  // THEN intrinsics and motion come from the drive and the result matches the simulator's truth
-  TEST(ReplayKitti, SyntheticRawDriveMatchesTruth) {
-    const std::string root = test::scratchDir();
-    std::ofstream(root + "/cam.yaml") << R"(
+std::string fmt(const char* f, double a) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, f, a);
+  return buf;
+}
+
+// GIVEN a 4 s simulated drive written in the KITTI raw layout (image_00/data PNGs with
+//   timestamps.txt in KITTI date-time, oxts/data with vf and wu from the simulator's true motion,
+//   calib_cam_to_cam.txt in the date folder with the simulator's intrinsics as K_00/D_00)
+// WHEN it is replayed with --kitti and a configuration without intrinsics or vehicle data
+// THEN intrinsics and motion come from the drive and the result matches the simulator's truth
+TEST(ReplayKitti, SyntheticRawDriveMatchesTruth) {
+  const std::string root = test::scratchDir();
+  std::ofstream(root + "/cam.yaml") << R"(
 camera: {name: t, source: "sim:front", width: 320, height: 240, fps: 30, sim: {duration_s: 4}}
 mounting: {yaw_deg: 1.0, pitch_deg: 3.5, roll_deg: -0.5, height_m: 1.3}
 vehicle: {source: none}
 output: {lcm_url: "memq://", publish_rate_hz: 4}
 )";
-    DaemonConfig config;
-    std::string why;
-    ASSERT_TRUE(loadConfigFile(root + "/cam.yaml", &config, &why)) << why;
-    SimDrive drive(config.camera);
-    const CameraModel& cam = drive.camera();
-    const std::string date = root + "/2011_09_26";
-    const std::string dir = date + "/2011_09_26_drive_0001_sync";
-    std::filesystem::create_directories(dir + "/image_00/data");
-    std::filesystem::create_directories(dir + "/oxts/data");
-    std::ofstream ts(dir + "/image_00/timestamps.txt"), ots(dir + "/oxts/timestamps.txt");
-    for (int64_t i = 0; i < drive.frameCount(); ++i) {
-      const Frame f = drive.render(i);
-      char name[64];
-      std::snprintf(name, sizeof name, "/image_00/data/%010lld.png", static_cast<long long>(i));
-      ASSERT_TRUE(cv::imwrite(dir + name, f.gray));
-      const double t_s = 25.0 + static_cast<double>(f.t_ns) * 1e-9;  // 13:02:25 + frame time
-      const std::string stamp = "2011-09-26 13:02:" + fmt("%012.9f", t_s) + "\n";
-      ts << stamp;
-      ots << stamp;
-      const sim::FrameTruth t = drive.simulator().truth(i);
-      std::string line;
-      for (int k = 0; k < 30; ++k) {
-        const double v = k == 8 ? t.speed_m_s : k == 22 ? t.yaw_rate_rad_s : 0.5 * k;
-        line += (k ? " " : "") + fmt("%.9f", v);
-      }
-      std::snprintf(name, sizeof name, "/oxts/data/%010lld.txt", static_cast<long long>(i));
-      std::ofstream(dir + name) << line << "\n";
+  DaemonConfig config;
+  std::string why;
+  ASSERT_TRUE(loadConfigFile(root + "/cam.yaml", &config, &why)) << why;
+  SimDrive drive(config.camera);
+  const CameraModel& cam = drive.camera();
+  const std::string date = root + "/2011_09_26";
+  const std::string dir = date + "/2011_09_26_drive_0001_sync";
+  std::filesystem::create_directories(dir + "/image_00/data");
+  std::filesystem::create_directories(dir + "/oxts/data");
+  std::ofstream ts(dir + "/image_00/timestamps.txt"), ots(dir + "/oxts/timestamps.txt");
+  for (int64_t i = 0; i < drive.frameCount(); ++i) {
+    const Frame f = drive.render(i);
+    char name[64];
+    std::snprintf(name, sizeof name, "/image_00/data/%010lld.png", static_cast<long long>(i));
+    ASSERT_TRUE(cv::imwrite(dir + name, f.gray));
+    const double t_s = 25.0 + static_cast<double>(f.t_ns) * 1e-9;  // 13:02:25 + frame time
+    const std::string stamp = "2011-09-26 13:02:" + fmt("%012.9f", t_s) + "\n";
+    ts << stamp;
+    ots << stamp;
+    const sim::FrameTruth t = drive.simulator().truth(i);
+    std::string line;
+    for (int k = 0; k < 30; ++k) {
+      const double v = k == 8 ? t.speed_m_s : k == 22 ? t.yaw_rate_rad_s : 0.5 * k;
+      line += (k ? " " : "") + fmt("%.9f", v);
     }
-    ts.close();
-    ots.close();
-    {
-      std::ofstream c(date + "/calib_cam_to_cam.txt");
-      c << "calib_time: 09-Jan-2012 13:57:47\n";
-      c << "S_00: " << cam.width << " " << cam.height << "\n";
-      c << "K_00: " << fmt("%.9e", cam.fx) << " 0 " << fmt("%.9e", cam.cx) << " 0 "
-        << fmt("%.9e", cam.fy) << " " << fmt("%.9e", cam.cy) << " 0 0 1\n";
-      c << "D_00: " << fmt("%.9e", cam.k1) << " " << fmt("%.9e", cam.k2) << " "
-        << fmt("%.9e", cam.p1) << " " << fmt("%.9e", cam.p2) << " " << fmt("%.9e", cam.k3) << "\n";
-      c << "S_rect_00: 1.000000e+01 1.000000e+01\n";  // another size: must not be chosen
-      c << "P_rect_00: 1 0 5 0 0 1 5 0 0 0 1 0\n";
-    }
-
-    ReplayOptions o;
-    o.config = root + "/cam.yaml";
-    o.kitti = dir;
-    o.output = root + "/result.json";
-    o.progress = false;
-    ASSERT_EQ(runReplay(o, &why), 0) << why;
-    const nlohmann::json r = readJson(o.output);
-    EXPECT_EQ(r["frames"].get<int64_t>(), drive.frameCount());
-    EXPECT_GT(r["frame_pairs_used"].get<int64_t>(), drive.frameCount() / 2);
-    const Eigen::Matrix3d R = resultRotation(r);
-    const sim::FrameTruth truth = drive.simulator().truth(drive.frameCount() - 1);
-    EXPECT_LT(rotationAngleDeg(R, truth.R_VtoC), 0.3);  // nominal was ~1.9 deg off
-    // Height needs speed: it can only come from the oxts vf written above.
-    ASSERT_TRUE(r["height_m"].is_number());
-    EXPECT_NEAR(r["height_m"].get<double>(), truth.height_m, 0.03 * truth.height_m);
-    // Recording clock: KITTI date-time (UTC) of the last frame.
-    const double t_last =
-        1317042145.0 + static_cast<double>(drive.render(drive.frameCount() - 1).t_ns) * 1e-9;
-    EXPECT_NEAR(r["timeline"].back()["t"].get<double>(), t_last, 1e-5);
+    std::snprintf(name, sizeof name, "/oxts/data/%010lld.txt", static_cast<long long>(i));
+    std::ofstream(dir + name) << line << "\n";
   }
+  ts.close();
+  ots.close();
+  {
+    std::ofstream c(date + "/calib_cam_to_cam.txt");
+    c << "calib_time: 09-Jan-2012 13:57:47\n";
+    c << "S_00: " << cam.width << " " << cam.height << "\n";
+    c << "K_00: " << fmt("%.9e", cam.fx) << " 0 " << fmt("%.9e", cam.cx) << " 0 "
+      << fmt("%.9e", cam.fy) << " " << fmt("%.9e", cam.cy) << " 0 0 1\n";
+    c << "D_00: " << fmt("%.9e", cam.k1) << " " << fmt("%.9e", cam.k2) << " " << fmt("%.9e", cam.p1)
+      << " " << fmt("%.9e", cam.p2) << " " << fmt("%.9e", cam.k3) << "\n";
+    c << "S_rect_00: 1.000000e+01 1.000000e+01\n";  // another size: must not be chosen
+    c << "P_rect_00: 1 0 5 0 0 1 5 0 0 0 1 0\n";
+  }
+
+  ReplayOptions o;
+  o.config = root + "/cam.yaml";
+  o.kitti = dir;
+  o.output = root + "/result.json";
+  o.progress = false;
+  ASSERT_EQ(runReplay(o, &why), 0) << why;
+  const nlohmann::json r = readJson(o.output);
+  EXPECT_EQ(r["frames"].get<int64_t>(), drive.frameCount());
+  EXPECT_GT(r["frame_pairs_used"].get<int64_t>(), drive.frameCount() / 2);
+  const Eigen::Matrix3d R = resultRotation(r);
+  const sim::FrameTruth truth = drive.simulator().truth(drive.frameCount() - 1);
+  EXPECT_LT(rotationAngleDeg(R, truth.R_VtoC), 0.3);  // nominal was ~1.9 deg off
+  // Height needs speed: it can only come from the oxts vf written above.
+  ASSERT_TRUE(r["height_m"].is_number());
+  EXPECT_NEAR(r["height_m"].get<double>(), truth.height_m, 0.03 * truth.height_m);
+  // Recording clock: KITTI date-time (UTC) of the last frame.
+  const double t_last =
+      1317042145.0 + static_cast<double>(drive.render(drive.frameCount() - 1).t_ns) * 1e-9;
+  EXPECT_NEAR(r["timeline"].back()["t"].get<double>(), t_last, 1e-5);
+}
 
 }  // namespace
 }  // namespace vcalib
