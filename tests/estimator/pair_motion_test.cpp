@@ -73,7 +73,7 @@ RotatedPair scene(std::mt19937_64& rng, const test::SyntheticMount& mnt, const E
 //   that knows only the yaw about the vehicle's up axis
 // WHEN the pair motion is estimated
 // THEN without a prior weight the rotation and the mid-frame motion direction are recovered to
-//   1e-6 deg; with the default priors (a zero-mean prior on pitch and roll) to 0.01 deg; the
+//   1e-6 deg; with the default priors (a zero-mean prior on pitch and roll) to 0.03 deg; the
 //   pure-translation model (paper 003) misses the direction by far more
 TEST(PairMotion, NoiseFreeRecoversRotationAndDirectionForEveryMounting) {
   std::mt19937_64 rng(11);
@@ -88,7 +88,9 @@ TEST(PairMotion, NoiseFreeRecoversRotationAndDirectionForEveryMounting) {
       PairMotionOptions free;
       free.prior_yaw_rate_sigma_rad_s = free.prior_tilt_rate_sigma_rad_s = 1e6;
       for (const PairMotionOptions& o : {free, PairMotionOptions{}}) {
-        const double tol_deg = o.prior_tilt_rate_sigma_rad_s > 1 ? 1e-6 : 0.01;
+        // The default priors pull rotations of up to 3 deg/s (0.3 deg at 10 Hz) by up to ~0.015
+        // deg.
+        const double tol_deg = o.prior_tilt_rate_sigma_rad_s > 1 ? 1e-6 : 0.03;
         const PairMotionResult r =
             estimatePairMotion(s.m_prev, s.m_cur, kFocal, prior, up, kDt, -mnt.R_VtoC.col(0), o);
         ASSERT_TRUE(r.ok) << r.rejection;
