@@ -75,38 +75,43 @@ TEST(RealDrive, DISABLED_Drive0001MeetsTheRealRoadsTargets) {
   EXPECT_GE(s.pairs_used, 0.8 * static_cast<double>(s.pairs_eligible));
 }
 
-// Today's estimator (before the real-roads work), measured with the same setup as the targets
-// (docs/BENCHMARKS.md, "Real drives (KITTI raw)"): the floors below keep about a third of margin so
-// that a regression fails. The nominal mounting starts 2.39 deg off in motion direction and 3.46
-// deg off in rotation.
+// The rotation-aware estimator with the default gates, measured with the same setup as the
+// targets (docs/BENCHMARKS.md, "Real drives (KITTI raw)", 2026-12-17): what it meets is asserted
+// as the target, what it does not yet meet (the motion direction) with a margin over the measured
+// figure, so that a regression fails. The nominal mounting starts 2.39 deg off in motion direction
+// and 3.46 deg off in rotation.
 
 // GIVEN drive 0013 and the targets' setup
-// WHEN it is replayed with today's estimator
-// THEN it moves from the nominal towards the truth as far as today's code does (measured: motion
-//   direction 0.85 deg, road normal 0.23 deg, height +3.2%, 90 of 143 eligible pairs used, still
-//   "calibrating" at the end)
-TEST(RealDrive, Drive0013TodaysAccuracy) {
+// WHEN it is replayed
+// THEN the road normal (<= 0.25 deg), height (<= 2%), pairs used (>= 80% of the eligible) and
+//   "calibrated" before the end hold; the motion direction is within 0.35 deg (measured 0.249 deg,
+//   target 0.2; the pure-translation pair model: 0.75 deg)
+TEST(RealDrive, Drive0013Accuracy) {
   VCALIB_REQUIRE_SHARED_DATA();
-  const ReplayScore s = replayScored("2011_09_26_drive_0013_sync", "vcalib", kTargetGating).score;
-  EXPECT_LE(s.motion_dir_err_deg, 1.2);
+  const DriveRun run = replayScored("2011_09_26_drive_0013_sync", "vcalib", kTargetGating);
+  const ReplayScore& s = run.score;
+  EXPECT_LE(s.motion_dir_err_deg, 0.35);
   ASSERT_TRUE(s.road_normal_err_deg.has_value());
-  EXPECT_LE(*s.road_normal_err_deg, 0.4);
+  EXPECT_LE(*s.road_normal_err_deg, 0.25);
   ASSERT_TRUE(s.height_err_pct.has_value());
-  EXPECT_LE(std::abs(*s.height_err_pct), 5.0);
-  EXPECT_LE(s.rotation_err_deg, 1.3);
-  EXPECT_GE(s.pairs_used, 0.5 * static_cast<double>(s.pairs_eligible));
+  EXPECT_LE(std::abs(*s.height_err_pct), 2.0);
+  EXPECT_GE(s.pairs_used, 0.8 * static_cast<double>(s.pairs_eligible));
+  ASSERT_TRUE(s.first_calibrated_s.has_value());
+  EXPECT_LT(*s.first_calibrated_s, durationS(run.truth));
 }
 
 // GIVEN drive 0001 and the targets' setup
-// WHEN it is replayed with today's estimator
-// THEN as today (measured: motion direction 1.01 deg, height -0.1%, 57 of 75 eligible pairs used)
-TEST(RealDrive, Drive0001TodaysAccuracy) {
+// WHEN it is replayed
+// THEN height (<= 2%) and pairs used (>= 80% of the eligible) hold; the motion direction is within
+//   1.0 deg of this drive's OXTS truth (measured 0.72 deg; but 0.05 deg from drive 0013's truth,
+//   same car, camera and day, whose OXTS truth lies 0.72 deg from this drive's: see BENCHMARKS)
+TEST(RealDrive, Drive0001Accuracy) {
   VCALIB_REQUIRE_SHARED_DATA();
   const ReplayScore s = replayScored("2011_09_26_drive_0001_sync", "vcalib", kTargetGating).score;
-  EXPECT_LE(s.motion_dir_err_deg, 1.4);
+  EXPECT_LE(s.motion_dir_err_deg, 1.0);
   ASSERT_TRUE(s.height_err_pct.has_value());
-  EXPECT_LE(std::abs(*s.height_err_pct), 3.0);
-  EXPECT_GE(s.pairs_used, 0.6 * static_cast<double>(s.pairs_eligible));
+  EXPECT_LE(std::abs(*s.height_err_pct), 2.0);
+  EXPECT_GE(s.pairs_used, 0.8 * static_cast<double>(s.pairs_eligible));
 }
 
 }  // namespace
