@@ -44,74 +44,60 @@ double durationS(const test::KittiDriveTruth& truth) {
   return truth.frames.empty() ? 0.0 : truth.frames.back().t_s;
 }
 
-// GIVEN the real drive 0013 (144 frames, ~11.7 m/s, gently curving, lidar) and the minimal
-//   configuration with the nominal mounting 2 deg off in yaw, pitch and roll and 10% off in height
-// WHEN it is replayed with the gate the target needs (3 deg/s, 1 m/s^2)
-// THEN the real-roads targets hold: motion direction <= 0.2 deg, road normal <= 0.25 deg, height
-//   <= 2%, >= 80% of the eligible pairs used, calibrated before the end of the drive
-TEST(RealDrive, DISABLED_Drive0013MeetsTheRealRoadsTargets) {
-  VCALIB_REQUIRE_SHARED_DATA();
-  const DriveRun run = replayScored("2011_09_26_drive_0013_sync", "vcalib", kTargetGating);
+// The real-roads targets on a replayed drive, the motion direction within motion_dir_max_deg:
+// height <= 2%, >= 80% of the eligible pairs used and, with lidar, road normal <= 0.25 deg and
+// "calibrated" before the end of the drive.
+void expectTargets(const std::string& drive, double motion_dir_max_deg, bool lidar) {
+  const DriveRun run = replayScored(drive, "vcalib", kTargetGating);
   const ReplayScore& s = run.score;
-  EXPECT_LE(s.motion_dir_err_deg, 0.2);
-  ASSERT_TRUE(s.road_normal_err_deg.has_value());
-  EXPECT_LE(*s.road_normal_err_deg, 0.25);
+  EXPECT_LE(s.motion_dir_err_deg, motion_dir_max_deg);
   ASSERT_TRUE(s.height_err_pct.has_value());
   EXPECT_LE(std::abs(*s.height_err_pct), 2.0);
   EXPECT_GE(s.pairs_used, 0.8 * static_cast<double>(s.pairs_eligible));
+  if (!lidar) return;
+  ASSERT_TRUE(s.road_normal_err_deg.has_value());
+  EXPECT_LE(*s.road_normal_err_deg, 0.25);
   ASSERT_TRUE(s.first_calibrated_s.has_value());
   EXPECT_LT(*s.first_calibrated_s, durationS(run.truth));
+}
+
+// GIVEN the real drive 0013 (144 frames, ~11.7 m/s, gently curving, lidar) and the minimal
+//   configuration with the nominal mounting 2 deg off in yaw, pitch and roll and 10% off in height
+// WHEN it is replayed with the gate the target needs (3 deg/s, 1 m/s^2)
+// THEN the real-roads targets hold, the motion direction <= 0.2 deg
+TEST(RealDrive, DISABLED_Drive0013MeetsTheRealRoadsTargets) {
+  VCALIB_REQUIRE_SHARED_DATA();
+  expectTargets("2011_09_26_drive_0013_sync", 0.2, true);
 }
 
 // GIVEN the real drive 0001 (108 frames, ~9.7 m/s, mostly straight, no lidar), the same setup
 // WHEN it is replayed with the target's gate
-// THEN motion direction <= 0.2 deg, height <= 2%, >= 80% of the eligible pairs used
+// THEN the targets without lidar hold, the motion direction <= 0.2 deg
 TEST(RealDrive, DISABLED_Drive0001MeetsTheRealRoadsTargets) {
   VCALIB_REQUIRE_SHARED_DATA();
-  const ReplayScore s = replayScored("2011_09_26_drive_0001_sync", "vcalib", kTargetGating).score;
-  EXPECT_LE(s.motion_dir_err_deg, 0.2);
-  ASSERT_TRUE(s.height_err_pct.has_value());
-  EXPECT_LE(std::abs(*s.height_err_pct), 2.0);
-  EXPECT_GE(s.pairs_used, 0.8 * static_cast<double>(s.pairs_eligible));
+  expectTargets("2011_09_26_drive_0001_sync", 0.2, false);
 }
 
-// The rotation-aware estimator with the default gates, measured with the same setup as the
-// targets (docs/BENCHMARKS.md, "Real drives (KITTI raw)", 2026-12-17): what it meets is asserted
-// as the target, what it does not yet meet (the motion direction) with a margin over the measured
-// figure, so that a regression fails. The nominal mounting starts 2.39 deg off in motion direction
-// and 3.46 deg off in rotation.
+// The rotation-aware estimator, measured with the same setup (docs/BENCHMARKS.md, "Real drives
+// (KITTI raw)", 2026-12-17), meets every target but the motion direction, which is asserted with
+// a margin over the measured figure so that a regression fails. The nominal mounting starts 2.39
+// deg off in motion direction.
 
-// GIVEN drive 0013 and the targets' setup
-// WHEN it is replayed
-// THEN the road normal (<= 0.25 deg), height (<= 2%), pairs used (>= 80% of the eligible) and
-//   "calibrated" before the end hold; the motion direction is within 0.35 deg (measured 0.249 deg,
-//   target 0.2; the pure-translation pair model: 0.75 deg)
+// GIVEN drive 0013 and the targets' setup WHEN it is replayed
+// THEN every target holds with the motion direction within 0.35 deg (measured 0.249 deg; the
+//   pure-translation pair model 0.75 deg)
 TEST(RealDrive, Drive0013Accuracy) {
   VCALIB_REQUIRE_SHARED_DATA();
-  const DriveRun run = replayScored("2011_09_26_drive_0013_sync", "vcalib", kTargetGating);
-  const ReplayScore& s = run.score;
-  EXPECT_LE(s.motion_dir_err_deg, 0.35);
-  ASSERT_TRUE(s.road_normal_err_deg.has_value());
-  EXPECT_LE(*s.road_normal_err_deg, 0.25);
-  ASSERT_TRUE(s.height_err_pct.has_value());
-  EXPECT_LE(std::abs(*s.height_err_pct), 2.0);
-  EXPECT_GE(s.pairs_used, 0.8 * static_cast<double>(s.pairs_eligible));
-  ASSERT_TRUE(s.first_calibrated_s.has_value());
-  EXPECT_LT(*s.first_calibrated_s, durationS(run.truth));
+  expectTargets("2011_09_26_drive_0013_sync", 0.35, true);
 }
 
-// GIVEN drive 0001 and the targets' setup
-// WHEN it is replayed
-// THEN height (<= 2%) and pairs used (>= 80% of the eligible) hold; the motion direction is within
-//   1.0 deg of this drive's OXTS truth (measured 0.72 deg; but 0.05 deg from drive 0013's truth,
-//   same car, camera and day, whose OXTS truth lies 0.72 deg from this drive's: see BENCHMARKS)
+// GIVEN drive 0001 and the targets' setup WHEN it is replayed
+// THEN height and pairs hold, the motion direction is within 1.0 deg of this drive's OXTS truth
+//   (measured 0.72 deg; but 0.05 deg from drive 0013's truth, same car, camera and day, whose OXTS
+//   truth lies 0.72 deg from this drive's: see BENCHMARKS)
 TEST(RealDrive, Drive0001Accuracy) {
   VCALIB_REQUIRE_SHARED_DATA();
-  const ReplayScore s = replayScored("2011_09_26_drive_0001_sync", "vcalib", kTargetGating).score;
-  EXPECT_LE(s.motion_dir_err_deg, 1.0);
-  ASSERT_TRUE(s.height_err_pct.has_value());
-  EXPECT_LE(std::abs(*s.height_err_pct), 2.0);
-  EXPECT_GE(s.pairs_used, 0.8 * static_cast<double>(s.pairs_eligible));
+  expectTargets("2011_09_26_drive_0001_sync", 1.0, false);
 }
 
 }  // namespace
