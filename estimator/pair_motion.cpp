@@ -69,49 +69,62 @@ Eigen::Matrix<double, 3, 2> tangentBasis(const Eigen::Vector3d& t) {
 // Robust Gauss-Newton over (omega, t) minimising the squared Sampson distances (px) of the
 // tracks in `use` plus the prior on omega; the track set is re-selected each step (Sampson
 // below `gate` normalised units). omega and t (current-frame coordinates) are updated in place.
+// Residual r = x1^T [t]x R x0 / sqrt(den) with its analytic Jacobian by a left perturbation of R,
+// R <- Exp(d) R, and a step of t in its tangent plane.
 void refineJoint(const std::vector<Eigen::Vector2d>& m0, const std::vector<Eigen::Vector2d>& m1,
                  std::vector<int> use, double focal_px, const Eigen::Vector3d& omega_prior,
                  const Eigen::Matrix3d& prior_info, double gate, const PairMotionOptions& o,
                  Eigen::Vector3d* omega, Eigen::Vector3d* t) {
   const double c2 = o.robust_scale_px * o.robust_scale_px;
-  const double h = 1e-7;
   const int n = static_cast<int>(m0.size());
   for (int it = 0; it < o.refine_iterations; ++it) {
     const Eigen::Matrix3d R = rotationExp(*omega);
+    const Eigen::Matrix3d E = skew(*t) * R;
     const Eigen::Matrix<double, 3, 2> B = tangentBasis(*t);
-    // Perturbed essential matrices for forward differences: omega (3) and t (2).
-    Eigen::Matrix3d E[6];
-    E[0] = skew(*t) * R;
-    for (int k = 0; k < 3; ++k)
-      E[1 + k] = skew(*t) * rotationExp(*omega + h * Eigen::Vector3d::Unit(k));
-    for (int k = 0; k < 2; ++k) E[4 + k] = skew((*t + h * B.col(k)).normalized()) * R;
-    Eigen::Matrix<double, 5, 5> H = Eigen::Matrix<double, 5, 5>::Zero();
-    Eigen::Matrix<double, 5, 1> g = Eigen::Matrix<double, 5, 1>::Zero();
     if (it > 0) {
       use.clear();
       for (int i = 0; i < n; ++i)
-        if (std::abs(signedSampson(E[0], m0[i], m1[i])) < gate) use.push_back(i);
+        if (std::abs(signedSampson(E, m0[i], m1[i])) < gate) use.push_back(i);
     }
     if (use.size() < 5) return;
+    Eigen::Matrix<double, 5, 5> H = Eigen::Matrix<double, 5, 5>::Zero();
+    Eigen::Matrix<double, 5, 1> g = Eigen::Matrix<double, 5, 1>::Zero();
     for (int i : use) {
-      const double r = signedSampson(E[0], m0[i], m1[i]) * focal_px;
-      if (!std::isfinite(r)) continue;
-      Eigen::Matrix<double, 5, 1> J;
-      bool finite = true;
-      for (int k = 0; k < 5; ++k) {
-        J(k) = (signedSampson(E[1 + k], m0[i], m1[i]) * focal_px - r) / h;
-        finite = finite && std::isfinite(J(k));
-      }
-      if (!finite) continue;
+      const Eigen::Vector3d x1(m1[i].x(), m1[i].y(), 1.0);
+      const Eigen::Vector3d y = R * Eigen::Vector3d(m0[i].x(), m0[i].y(), 1.0);
+      const Eigen::Vector3d c = x1.cross(*t);
+      const Eigen::Vector3d a = t->cross(y), b = R.transpose() * c;  // E x0, E^T x1
+      const double den = a.head<2>().squaredNorm() + b.head<2>().squaredNorm();
+      if (!(den > 0)) continue;
+      const Eigen::Vector3d yx1 = y.cross(x1);
+      const double num = t->dot(yx1);  // x1^T E x0
+      // Derivatives by the left rotation d (y <- y + d x y, R^T <- R^T (I - [d]x)) and by the
+      // tangent step of t (t <- t + B s).
+      Eigen::Matrix<double, 1, 5> d_num;
+      d_num.head<3>() = (t->dot(y) * x1 - y.dot(x1) * *t).transpose();
+      d_num.tail<2>() = yx1.transpose() * B;
+      Eigen::Matrix<double, 3, 5> d_a, d_b;
+      d_a.leftCols<3>() = t->dot(y) * Eigen::Matrix3d::Identity() - y * t->transpose();
+      d_a.rightCols<2>() = -skew(y) * B;
+      d_b.leftCols<3>() = R.transpose() * skew(c);
+      d_b.rightCols<2>() = R.transpose() * skew(x1) * B;
+      const Eigen::Matrix<double, 1, 5> d_den = 2.0 * (a.head<2>().transpose() * d_a.topRows<2>() +
+                                                       b.head<2>().transpose() * d_b.topRows<2>());
+      const double inv_sqrt_den = 1.0 / std::sqrt(den);
+      const double r = num * inv_sqrt_den * focal_px;
+      const Eigen::Matrix<double, 5, 1> J =
+          ((d_num - 0.5 * num / den * d_den) * inv_sqrt_den * focal_px).transpose();
+      if (!std::isfinite(r) || !J.allFinite()) continue;
       const double w = 1.0 / (1.0 + r * r / c2);  // Cauchy (IRLS)
       H += w * J * J.transpose();
       g += w * J * r;
     }
+    // The prior on omega, its Jacobian taken as the identity (|omega| < 0.035 rad: < 2% off).
     H.topLeftCorner<3, 3>() += prior_info;
     g.head<3>() += prior_info * (*omega - omega_prior);
     const Eigen::Matrix<double, 5, 1> dx = H.ldlt().solve(-g);
     if (!dx.allFinite()) return;
-    *omega += dx.head<3>();
+    *omega = rotationLog(rotationExp(dx.head<3>()) * R);
     *t = (*t + B * dx.tail<2>()).normalized();
     if (dx.norm() < 1e-9) return;
   }
@@ -143,6 +156,7 @@ PairMotionResult estimatePairMotion(const std::vector<Eigen::Vector2d>& m_prev,
   const double gate = 2.0 * o.translation.inlier_threshold_px / focal_px;
   Eigen::Vector3d omega = o.estimate_rotation ? omega_prior_c : Eigen::Vector3d::Zero();
   std::vector<Eigen::Vector2d> a(n), b(n);
+  Eigen::Vector3d t = Eigen::Vector3d::Zero();  // current-frame coordinates, after a refinement
   const int passes = o.estimate_rotation ? o.passes : 0;
   for (int pass = 0; pass <= passes; ++pass) {
     if (!omega.allFinite() || omega.norm() > o.max_rotation_rad) {
@@ -158,7 +172,10 @@ PairMotionResult estimatePairMotion(const std::vector<Eigen::Vector2d>& m_prev,
       a[i] = p.head<2>() / p.z();
       b[i] = q.head<2>() / q.z();
     }
-    res.translation = estimateTranslation(a, b, focal_px, t_hint, o.translation);
+    // The first pass searches (RANSAC); later ones start from the refined direction.
+    res.translation = pass == 0
+                          ? estimateTranslation(a, b, focal_px, t_hint, o.translation)
+                          : refineTranslation(a, b, focal_px, R_half_t * t, t_hint, o.translation);
     res.omega_c = omega;
     res.R_half = R_half;
     if (!res.translation.ok) {
@@ -169,7 +186,7 @@ PairMotionResult estimatePairMotion(const std::vector<Eigen::Vector2d>& m_prev,
     std::vector<int> use;
     for (size_t i = 0; i < n; ++i)
       if (res.translation.inlier[i]) use.push_back(static_cast<int>(i));
-    Eigen::Vector3d t = R_half * res.translation.t_c;  // current-frame coordinates
+    t = R_half * res.translation.t_c;
     refineJoint(m_prev, m_cur, use, focal_px, omega_prior_c, prior_info, gate, o, &omega, &t);
   }
   res.ok = true;

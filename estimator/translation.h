@@ -48,4 +48,11 @@ TranslationResult estimateTranslation(const std::vector<Eigen::Vector2d>& m_prev
                                       const Eigen::Vector3d& t_hint,
                                       const TranslationOptions& options);
 
+/// The same without the RANSAC: the inliers of t_init start the refinement (for tracks whose
+/// motion direction is already known closely, e.g. re-derotated by a refined rotation).
+TranslationResult refineTranslation(const std::vector<Eigen::Vector2d>& m_prev,
+                                    const std::vector<Eigen::Vector2d>& m_cur, double focal_px,
+                                    const Eigen::Vector3d& t_init, const Eigen::Vector3d& t_hint,
+                                    const TranslationOptions& options);
+
 }  // namespace vcalib
