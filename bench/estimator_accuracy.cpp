@@ -265,11 +265,28 @@ std::vector<Case> cases(double seconds, uint64_t seed) {
     curve.motion = {MotionSegment{seconds, 12, 12, w * kDegToRad}};
     out.push_back({"curve_" + std::to_string(w), curve, false, 6.0 * kDegToRad});
   }
-  // Real-car motion (sim "real": body pitch/roll like KITTI's OXTS, curves, graded road, tree
-  // shadows, lever arm, CAN offset); its own 30 s motion profile.
-  Scenario real = vcalib::sim::realFrontScenario(640, 480);
-  real.odometer_scale = 1.01;
-  out.push_back({"front_640_real", real});
+  // Real-car motion (sim "real": body pitch/roll like KITTI's OXTS, curves of 1-3 deg/s, graded
+  // road, tree shadows, lever arm, CAN offset) on each camera, gated at the daemon's 3 deg/s.
+  const double real_gate = 3.0 * kDegToRad;
+  auto real = [&](Scenario base, double s, double speed_scale) {
+    Scenario r = vcalib::sim::withRealCarMotion(base, s, speed_scale);
+    r.odometer_scale = 1.01;
+    r.seed = seed;
+    return r;
+  };
+  out.push_back({"front_640_real", real(vcalib::sim::frontCameraScenario(640, 480), seconds, 1.0),
+                 false, real_gate});
+  out.push_back({"left_640_real", real(vcalib::sim::sideCameraScenario(640, 480), seconds, 0.5),
+                 false, real_gate});
+  out.push_back({"rear_640_real", real(vcalib::sim::rearCameraScenario(640, 480), seconds, 0.75),
+                 false, real_gate});
+  Scenario hd_real = real(vcalib::sim::frontCameraScenario(1280, 720), seconds, 1.0);
+  hd_real.camera.k1 = -0.25;
+  out.push_back({"front_720_real", hd_real, false, real_gate});
+  Scenario step_real = real(vcalib::sim::frontCameraScenario(640, 480), 20.0 + seconds, 1.0);
+  step_real.mount_step_time_s = 20.0;
+  step_real.mount_step_delta = {0.0, 1.0, 0.0};
+  out.push_back({"front_640_real_step", step_real, true, real_gate});
   return out;
 }
 
@@ -330,7 +347,8 @@ int main(int argc, char** argv) {
       std::fprintf(
           stderr,
           "usage: %s [--seconds S] [--seed N] [--scenario front_640|left_640|rear_640|"
-          "front_720_mix|front_640_step|front_640_real|curve_0..curve_5|curves] [--allow-curves] "
+          "front_720_mix|front_640_step|{front_640,left_640,rear_640,front_720}_real|"
+          "front_640_real_step|curve_0..curve_5|curves] [--allow-curves] "
           "[--no-baseline] [--with-translation-only] [--tracker klt|bm|both] "
           "[--roi derived|fixed|both] [--roi-ratio R] [--bm-refine N] [--bm-wide-radius N]\n",
           argv[0]);
@@ -363,7 +381,8 @@ int main(int argc, char** argv) {
   cv::setNumThreads(1);
   std::printf(
       "Initial guess 2 deg off in yaw, pitch, roll and +10%% in height; odometer scale 1.01; "
-      "pixel noise sigma 2; gate: speed >= 5 m/s, |yaw rate| <= 1 deg/s, |accel| <= 1 m/s^2.\n"
+      "pixel noise sigma 2; gate: speed >= 5 m/s, |yaw rate| <= 1 deg/s (3 deg/s on the *_real "
+      "drives, 6 deg/s on curve_*), |accel| <= 1 m/s^2.\n"
       "Times in seconds of drive time (t_ok: calibrated and <= 0.2 deg from then on; t_recal / "
       "t_new: after the 1 deg step).\n\n");
   std::printf("| %-14s | %-10s | %8s | %7s | %6s | %6s | %6s | %6s | %7s | %5s | %-13s |\n",

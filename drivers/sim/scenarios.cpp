@@ -1,4 +1,5 @@
 // Scenario validation and the preset scenarios: front, side, rear and real-car motion.
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -118,15 +119,29 @@ Scenario rearCameraScenario(int width, int height) {
   return s;
 }
 
-Scenario realFrontScenario(int width, int height) {
+Scenario withRealCarMotion(Scenario s, double seconds, double speed_scale) {
   constexpr double kDeg = M_PI / 180.0;
-  Scenario s = frontCameraScenario(width, height);
-  // 30 s: straight parts and curves of 1-3 deg/s both ways, gentle speed changes (rear axle).
-  s.motion = {
+  // 30 s: straight parts and curves of 1-3 deg/s both ways, gentle speed changes (rear axle);
+  // repeated mirrored (left curves become right ones) until `seconds` are filled.
+  const std::vector<MotionSegment> leg = {
       MotionSegment{4.0, 14.0, 14.0, 0.0},         MotionSegment{5.0, 14.0, 13.0, 1.6 * kDeg},
       MotionSegment{3.0, 13.0, 13.0, 0.2 * kDeg},  MotionSegment{3.5, 13.0, 13.0, -2.6 * kDeg},
       MotionSegment{2.5, 13.0, 14.5, 0.0},         MotionSegment{4.0, 14.5, 14.5, 1.1 * kDeg},
-      MotionSegment{3.0, 14.5, 14.5, -0.3 * kDeg}, MotionSegment{5.0, 14.5, 13.5, -1.4 * kDeg}};
+      MotionSegment{3.0, 14.5, 14.5, -0.3 * kDeg}, MotionSegment{5.0, 14.5, 13.5, -1.4 * kDeg},
+      MotionSegment{0.5, 13.5, 14.0, 0.0}};
+  s.motion.clear();
+  double total = 0.0;
+  for (int k = 0; total < seconds - 1e-9; ++k)
+    for (const MotionSegment& m : leg) {
+      if (total >= seconds - 1e-9) break;
+      MotionSegment seg = m;
+      seg.duration_s = std::min(m.duration_s, seconds - total);
+      seg.speed_start_m_s *= speed_scale;
+      seg.speed_end_m_s *= speed_scale;
+      if (k % 2 == 1) seg.yaw_rate_rad_s = -seg.yaw_rate_rad_s;
+      s.motion.push_back(seg);
+      total += seg.duration_s;
+    }
   s.yaw_rate_transition_s = 1.5;
   s.yaw_wander_rad_s = 0.3 * kDeg;
   s.body_pitch_amplitude_rad = 0.0;
@@ -142,6 +157,10 @@ Scenario realFrontScenario(int width, int height) {
   s.lever_arm_x_m = 1.7;
   s.can_time_offset_s = 0.02;
   return s;
+}
+
+Scenario realFrontScenario(int width, int height) {
+  return withRealCarMotion(frontCameraScenario(width, height), 30.0, 1.0);
 }
 
 Scenario scenarioByName(const std::string& name, int width, int height) {

@@ -169,6 +169,10 @@ Scenario rearCameraScenario(int width = 640, int height = 480);  ///< yaw 180, p
 /// curves of 1-3 deg/s, body pitch/roll like a real car's, bumps, a roll gradient, road grade
 /// changes, tree shadows, a 1.7 m lever arm and a 20 ms CAN time offset.
 Scenario realFrontScenario(int width = 640, int height = 480);
+/// The real-car motion of realFrontScenario on another camera: its 30 s of curves repeated
+/// (mirrored every other time) over `seconds`, speeds times speed_scale, and its body motion,
+/// road, shadows, lever arm and CAN offset.
+Scenario withRealCarMotion(Scenario base, double seconds, double speed_scale = 1.0);
 /// The preset named "side", "rear", "real" or "front_real" (the same); any other name gives the
 /// front camera (callers check names with isScenarioName: the configuration's sim:<scenario> and
 /// `vcalib sim-export --scenario`).
