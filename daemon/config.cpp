@@ -376,6 +376,10 @@ void parseAll(Ctx* ctx, const YAML::Node& root, DaemonConfig* c) {
       m.number("lever_arm_x_m", &x);
       check(ctx, m, "lever_arm_x_m", std::abs(x) <= 10.0, "must be in [-10, 10] m");
     }
+    double& g = c->estimator.roll_gradient_deg_per_m_s2;
+    m.number("roll_gradient_deg_per_m_s2", &g);
+    check(ctx, m, "roll_gradient_deg_per_m_s2", std::abs(g) <= 5.0,
+          "must be in [-5, 5] deg per m/s^2");
     m.finish();
   }
   parseVehicle(ctx, top.sub("vehicle"), &c->vehicle);
@@ -390,6 +394,8 @@ void parseAll(Ctx* ctx, const YAML::Node& root, DaemonConfig* c) {
     c->gating.max_yaw_rate_rad_s = yaw_deg_s * kDegToRad;
     m.number("max_accel_m_s2", &c->gating.max_accel_m_s2);
     check(ctx, m, "max_accel_m_s2", c->gating.max_accel_m_s2 > 0.0, "must be > 0");
+    m.number("max_lateral_accel_m_s2", &c->gating.max_lateral_accel_m_s2);
+    check(ctx, m, "max_lateral_accel_m_s2", c->gating.max_lateral_accel_m_s2 > 0.0, "must be > 0");
     double gap_ms = static_cast<double>(c->gating.max_vehicle_gap_ns) * 1e-6;
     m.number("max_vehicle_gap_ms", &gap_ms);
     check(ctx, m, "max_vehicle_gap_ms", gap_ms > 0.0 && gap_ms <= 10000.0, "must be in (0, 10000]");

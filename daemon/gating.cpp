@@ -1,4 +1,5 @@
-// Frame-pair gates: straight, steady, fast-enough driving with fresh vehicle data and no drop.
+// Frame-pair gates: straight or gently curving, steady, fast-enough driving with fresh vehicle data
+// and no drop.
 #include "daemon/gating.h"
 
 #include <cmath>
@@ -16,6 +17,8 @@ bool GateOptions::isValid(std::string* why) const {
     return fail("gating.max_yaw_rate_deg_s: must be > 0");
   if (!(max_accel_m_s2 > 0.0 && std::isfinite(max_accel_m_s2)))
     return fail("gating.max_accel_m_s2: must be > 0");
+  if (!(max_lateral_accel_m_s2 > 0.0 && std::isfinite(max_lateral_accel_m_s2)))
+    return fail("gating.max_lateral_accel_m_s2: must be > 0");
   if (max_vehicle_gap_ns <= 0) return fail("gating.max_vehicle_gap_ms: must be > 0");
   if (max_vehicle_wait_ns < 0 || max_vehicle_wait_ns > 1'000'000'000)
     return fail("gating.max_vehicle_wait_ms: must be in [0, 1000]");
@@ -38,6 +41,8 @@ const char* toString(GateReason reason) {
       return "yaw_rate_too_high";
     case GateReason::kAccelTooHigh:
       return "accel_too_high";
+    case GateReason::kLateralAccelTooHigh:
+      return "lateral_accel_too_high";
   }
   return "unknown";
 }
@@ -68,6 +73,11 @@ bool gateAccel(const IntervalMotion& m, const GateOptions& o) {
   return m.accel_known && std::abs(m.accel_m_s2) <= o.max_accel_m_s2;
 }
 
+bool gateLateralAccel(const IntervalMotion& m, const GateOptions& o) {
+  return m.speed_known && m.yaw_rate_known &&
+         std::abs(m.speed_m_s * m.yaw_rate_rad_s) <= o.max_lateral_accel_m_s2;
+}
+
 GateReason gatePair(const Frame& prev, const Frame& cur, const IntervalMotion& motion,
                     const GateOptions& options) {
   if (!gateConsecutive(prev, cur)) return GateReason::kFramesNotConsecutive;
@@ -77,6 +87,7 @@ GateReason gatePair(const Frame& prev, const Frame& cur, const IntervalMotion& m
   if (!gateSpeed(motion, options)) return GateReason::kSpeedTooLow;
   if (!gateYawRate(motion, options)) return GateReason::kYawRateTooHigh;
   if (!gateAccel(motion, options)) return GateReason::kAccelTooHigh;
+  if (!gateLateralAccel(motion, options)) return GateReason::kLateralAccelTooHigh;
   return GateReason::kPass;
 }
 

@@ -1,4 +1,5 @@
-// Frame-pair gates: straight, steady, fast-enough driving with fresh vehicle data and no drop.
+// Frame-pair gates: straight or gently curving, steady, fast-enough driving with fresh vehicle data
+// and no drop.
 #pragma once
 
 #include <cmath>
@@ -15,7 +16,10 @@ struct GateOptions {
   double min_speed_m_s = 5.0;  ///< slower pairs carry too little translation
   /// |yaw rate| above this is not a gentle curve (3 deg/s: docs/BENCHMARKS.md "Curves")
   double max_yaw_rate_rad_s = 3.0 * M_PI / 180.0;
-  double max_accel_m_s2 = 1.0;                ///< |acceleration| above this pitches the body
+  double max_accel_m_s2 = 1.0;  ///< |acceleration| above this pitches the body
+  /// |speed x yaw rate| above this rolls the body too far (0.4 m/s^2: docs/BENCHMARKS.md "Body
+  /// roll in curves")
+  double max_lateral_accel_m_s2 = 0.4;
   int64_t max_vehicle_gap_ns = 200'000'000;   ///< vehicle data older or sparser than this is stale
   int64_t max_vehicle_wait_ns = 150'000'000;  ///< a frame waits this long for the covering sample
   bool require_vehicle = true;  ///< false: no vehicle source, only the frame gates apply
@@ -32,8 +36,9 @@ enum class GateReason {
   kSpeedTooLow,
   kYawRateTooHigh,
   kAccelTooHigh,
+  kLateralAccelTooHigh,  ///< speed x yaw rate: the body rolls on its suspension
 };
-inline constexpr int kGateReasonCount = 7;
+inline constexpr int kGateReasonCount = 8;
 
 /// Stable snake_case name, as counted and published ("speed_too_low", ...).
 const char* toString(GateReason reason);
@@ -50,6 +55,8 @@ bool gateSpeed(const IntervalMotion& motion, const GateOptions& options);
 bool gateYawRate(const IntervalMotion& motion, const GateOptions& options);
 /// |acceleration| <= max_accel_m_s2 (an unknown acceleration fails).
 bool gateAccel(const IntervalMotion& motion, const GateOptions& options);
+/// |mean speed x mean yaw rate| <= max_lateral_accel_m_s2 (unknown speed or yaw rate fails).
+bool gateLateralAccel(const IntervalMotion& motion, const GateOptions& options);
 
 /// Applies every gate in the order of GateReason; the first that fails is the reason.
 GateReason gatePair(const Frame& prev, const Frame& cur, const IntervalMotion& motion,

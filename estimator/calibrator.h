@@ -50,6 +50,10 @@ struct CalibratorOptions {
   /// that with this configured one (mounting.lever_arm_x_m; NaN: none, curves uncorrected).
   double nominal_lever_arm_x_m = std::numeric_limits<double>::quiet_NaN();
   LeverArmOptions lever_arm;  ///< the lever-arm fit over curves
+  /// Curves: the body rolls outward on its suspension by g a_lat (a_lat = speed x yaw rate), and
+  /// the camera with it; each measurement's roll is corrected by -g a_lat with this configured
+  /// roll gradient g (mounting.roll_gradient_deg_per_m_s2; 0: uncorrected).
+  double roll_gradient_deg_per_m_s2 = 0.0;
 
   bool isValid(std::string* why) const;
 };

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <vector>
 
 #include <Eigen/Geometry>
@@ -39,6 +40,18 @@ Eigen::Vector3d spreadYprDeg(const Eigen::VectorXd& psi_spread) {
   return Eigen::Vector3d(psi_spread(2), psi_spread(1), psi_spread(0)) / kDeg;
 }
 
+// The body rolls outward in a curve by phi = g a_lat (left side up in a left curve) on its
+// suspension: the road-based frame measured is the body's turned by -phi about its forward axis,
+// R_meas = R_e Rx(-phi). Undone when the gradient is configured and a_lat known.
+Eigen::Matrix3d correctBodyRoll(const Eigen::Matrix3d& R_VtoC,
+                                const std::optional<double>& lateral_accel_m_s2,
+                                double gradient_deg_per_m_s2) {
+  if (gradient_deg_per_m_s2 == 0.0 || !lateral_accel_m_s2 || !std::isfinite(*lateral_accel_m_s2))
+    return R_VtoC;
+  const double phi = gradient_deg_per_m_s2 * kDeg * *lateral_accel_m_s2;
+  return R_VtoC * Eigen::AngleAxisd(phi, Eigen::Vector3d::UnitX()).toRotationMatrix();
+}
+
 }  // namespace
 
 bool validateCalibratorTunables(const CalibratorOptions& o, std::string* why) {
@@ -72,6 +85,8 @@ bool validateCalibratorTunables(const CalibratorOptions& o, std::string* why) {
     return fail(why, "height_window_min_frac/max_frac must satisfy 0 < min <= max <= 1");
   if (!std::isnan(o.nominal_lever_arm_x_m) && !(std::abs(o.nominal_lever_arm_x_m) <= 10.0))
     return fail(why, "nominal_lever_arm_x_m must be in [-10, 10] m (or NaN: unknown)");
+  if (!(std::abs(o.roll_gradient_deg_per_m_s2) <= 5.0))
+    return fail(why, "roll_gradient_deg_per_m_s2 must be in [-5, 5] deg per m/s^2");
   std::string inner;
   if (!rotationFilterOptions(o).isValid(&inner)) return fail(why, "filter_*: " + inner);
   if (!o.lever_arm.isValid(&inner)) return fail(why, "lever_arm: " + inner);
@@ -161,8 +176,9 @@ const Calibration& CalibratorCore::update(int64_t t_ns, const PairMeasurement& m
   if (!isRotation(m.R_VtoC)) return reject(t_ns, "invalid_measurement");
   ++calibration_.frame_pairs_fed;
 
-  const Eigen::Vector3d psi =
-      rotationCorrection(R_nominal_, correctLeverArm(m), nominal_.angles.yaw_deg);
+  const Eigen::Matrix3d R_e = correctBodyRoll(correctLeverArm(m), m.lateral_accel_m_s2,
+                                              options_.roll_gradient_deg_per_m_s2);
+  const Eigen::Vector3d psi = rotationCorrection(R_nominal_, R_e, nominal_.angles.yaw_deg);
   Recent recent{t_ns, psi, std::nullopt,
                 rotation_filter_.initialized() ? Eigen::Vector3d(rotation_filter_.estimate()) : psi,
                 height_filter_.initialized() ? std::optional<double>(height_filter_.estimate()(0))

@@ -102,6 +102,7 @@ PairMeasurement PairMeasurer::Impl::measure(const Frame& prev, const Frame& cur,
   out.t1_ns = cur.t_ns;
   if (motion.speed_known && motion.speed_m_s > 0.5)
     out.curvature_1_m = motion.yaw_rate_rad_s / motion.speed_m_s;
+  if (motion.speed_known) out.lateral_accel_m_s2 = motion.speed_m_s * motion.yaw_rate_rad_s;
   for (const Frame* f : {&prev, &cur})
     if (f->gray.empty() || f->gray.type() != CV_8UC1 || f->gray.cols != cam.width ||
         f->gray.rows != cam.height)

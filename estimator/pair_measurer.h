@@ -33,6 +33,9 @@ struct PairMeasurement {
   Eigen::Vector3d rate_v_rad_s = Eigen::Vector3d::Zero();
   /// Path curvature yaw rate / speed from the vehicle data, 1/m (empty without a speed).
   std::optional<double> curvature_1_m;
+  /// Lateral acceleration speed x yaw rate from the vehicle data, m/s^2, positive in a left curve
+  /// (empty without a speed).
+  std::optional<double> lateral_accel_m_s2;
   int epipolar_inliers = 0;
   int epipolar_tracks = 0;
   Eigen::Matrix3d R_VtoC = Eigen::Matrix3d::Identity();  ///< measured R_e

@@ -12,6 +12,7 @@ mounting:                  # nominal mounting: initial guess and drift reference
   pitch_deg: 5.0           # looks 5 degrees down
   roll_deg: 0.0
   height_m: 1.40
+  roll_gradient_deg_per_m_s2: 0.0  # body roll per m/s^2 of lateral acceleration, if known (0: off)
 vehicle:
   source: "can:can0"
   dbc: /etc/vcalib/toyota_2017.dbc
@@ -26,6 +27,7 @@ gating:
   min_speed_m_s: 8.0
   max_yaw_rate_deg_s: 3.0      # gentle curves too: the estimator removes each pair's rotation
   max_accel_m_s2: 1.0
+  max_lateral_accel_m_s2: 0.4  # speed x yaw rate: the body rolls ~0.3-0.6 deg per m/s^2
   max_vehicle_gap_ms: 200
 estimator:
   method: vcalib

@@ -24,6 +24,7 @@ gating:
   min_speed_m_s: 5.0
   max_yaw_rate_deg_s: 3.0      # gentle curves too: the estimator removes each pair's rotation
   max_accel_m_s2: 1.0
+  max_lateral_accel_m_s2: 0.4  # speed x yaw rate: the body rolls ~0.3-0.6 deg per m/s^2
 drift:
   warning_deg: 1.0
   alarm_deg: 2.0

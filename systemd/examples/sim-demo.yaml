@@ -22,6 +22,7 @@ gating:
   min_speed_m_s: 5.0
   max_yaw_rate_deg_s: 0.6
   max_accel_m_s2: 0.5
+  max_lateral_accel_m_s2: 0.4  # speed x yaw rate: the body rolls ~0.3-0.6 deg per m/s^2
   max_vehicle_gap_ms: 200
 output:
   lcm_url: "memq://"    # in-process; use udpm://239.255.76.67:7667?ttl=0 to reach vcalib monitor

@@ -88,7 +88,7 @@ camera:
   fps: 30
   format: YUYV
 intrinsics: cam/front.yaml
-mounting: {R_e: [0, -1, 0, 0, 0, -1, 1, 0, 0], height_m: 1.3}
+mounting: {R_e: [0, -1, 0, 0, 0, -1, 1, 0, 0], height_m: 1.3, roll_gradient_deg_per_m_s2: 0.45}
 vehicle:
   source: can:can1
   dbc: /etc/vcalib/car.dbc
@@ -97,7 +97,8 @@ vehicle:
   yaw_rate_signal: KINEMATICS.YAW_RATE
   yaw_rate_unit: deg/s
   yaw_rate_sign: -1
-gating: {min_speed_m_s: 8, max_yaw_rate_deg_s: 1.0, max_accel_m_s2: 0.3, max_vehicle_gap_ms: 150}
+gating: {min_speed_m_s: 8, max_yaw_rate_deg_s: 1.0, max_accel_m_s2: 0.3, max_lateral_accel_m_s2: 0.6,
+         max_vehicle_gap_ms: 150}
 estimator: {method: opencv-baseline, min_measurements: 100}
 drift: {warning_deg: 0.8, alarm_deg: 1.5, hysteresis_deg: 0.1, reference: {yaw_deg: 0, pitch_deg: 1, roll_deg: 0}}
 output: {lcm_url: "memq://", publish_rate_hz: 10, status_channel: MY_STATUS}
@@ -119,6 +120,8 @@ log_level: debug
   EXPECT_EQ(c.vehicle.signals.yaw_rate_sign, -1);
   EXPECT_NEAR(c.gating.max_yaw_rate_rad_s, M_PI / 180.0, 1e-12);
   EXPECT_EQ(c.gating.max_vehicle_gap_ns, 150'000'000);
+  EXPECT_EQ(c.gating.max_lateral_accel_m_s2, 0.6);
+  EXPECT_EQ(c.estimator.roll_gradient_deg_per_m_s2, 0.45);
   EXPECT_EQ(c.method, "opencv-baseline");
   EXPECT_EQ(c.estimator.min_measurements, 100);
   ASSERT_TRUE(c.drift_reference.has_value());
@@ -211,6 +214,9 @@ TEST(Config, EveryValueIsChecked) {
       {"gating: {min_speed_m_s: -1}", "gating.min_speed_m_s: must be >= 0"},
       {"gating: {max_yaw_rate_deg_s: abc}", "gating.max_yaw_rate_deg_s: not a finite number"},
       {"gating: {max_accel_m_s2: 0}", "gating.max_accel_m_s2: must be > 0"},
+      {"gating: {max_lateral_accel_m_s2: -0.1}", "gating.max_lateral_accel_m_s2: must be > 0"},
+      {"gating: {max_lateral_accel_m_s2: .inf}",
+       "gating.max_lateral_accel_m_s2: not a finite number"},
       {"gating: {max_vehicle_gap_ms: .nan}", "gating.max_vehicle_gap_ms: not a finite number"},
       {"gating: {max_vehicle_wait_ms: -1}", "gating.max_vehicle_wait_ms: must be in [0, 1000]"},
       {"gating: {max_vehicle_wait_ms: 1001}", "gating.max_vehicle_wait_ms: must be in [0, 1000]"},
@@ -269,6 +275,9 @@ TEST(Config, CameraAndMountingErrors) {
       {"camera: {name: f, source: \"sim:\", sim: {duration_s: -1}}\nmounting: {height_m: 1}",
        "camera.sim.duration_s: must be in"},
       {"camera: {name: f, source: \"sim:\"}", "mounting: required"},
+      {"camera: {name: f, source: \"sim:\"}\nmounting: {height_m: 1, roll_gradient_deg_per_m_s2: "
+       "6}",
+       "mounting.roll_gradient_deg_per_m_s2: must be in [-5, 5]"},
       {"camera: {name: f, source: \"sim:\"}\nmounting: {height_m: 0}",
        "mounting.height_m: must be in"},
       {"camera: {name: f, source: \"sim:\"}\nmounting: {R_e: [1, 0, 0, 0, 1, 0, 0, 0, 2]}",

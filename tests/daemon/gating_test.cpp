@@ -67,6 +67,32 @@ TEST(Gating, AccelBrakingAndUnknown) {
   EXPECT_FALSE(gateAccel(m, o));
 }
 
+// GIVEN a lateral-acceleration limit of 0.4 m/s^2
+// WHEN pairs at 10 m/s curve left and right just inside and just outside it (a_lat = v x yaw rate),
+//   or lack the speed or the yaw rate
+// THEN the gate passes only the pairs inside, whichever the curve's direction, and fails the
+// unknown
+TEST(Gating, LateralAccelBothSignsAndUnknown) {
+  GateOptions o;
+  o.max_lateral_accel_m_s2 = 0.4;
+  IntervalMotion m = straight(10.0);
+  m.yaw_rate_rad_s = 0.0399;  // 0.399 m/s^2
+  EXPECT_TRUE(gateLateralAccel(m, o));
+  m.yaw_rate_rad_s = -0.0399;
+  EXPECT_TRUE(gateLateralAccel(m, o));
+  m.yaw_rate_rad_s = 0.0401;
+  EXPECT_FALSE(gateLateralAccel(m, o));
+  m.yaw_rate_rad_s = -0.0401;
+  EXPECT_FALSE(gateLateralAccel(m, o));
+  m.speed_m_s = 5.0;  // the same yaw rate at half the speed: half the lateral acceleration
+  EXPECT_TRUE(gateLateralAccel(m, o));
+  m.speed_known = false;
+  EXPECT_FALSE(gateLateralAccel(m, o));
+  m = straight(10.0);
+  m.yaw_rate_known = false;
+  EXPECT_FALSE(gateLateralAccel(m, o));
+}
+
 TEST(Gating, VehicleFreshness) {
   GateOptions o;
   o.max_vehicle_gap_ns = 100'000'000;
@@ -87,9 +113,15 @@ TEST(Gating, PairReportsTheFirstFailingGate) {
   EXPECT_EQ(gatePair(frame(1, 0), frame(3, 33), m, o), GateReason::kFramesNotConsecutive);
   m.speed_m_s = 20.0;
   EXPECT_EQ(gatePair(frame(1, 0), frame(2, 33), m, o), GateReason::kYawRateTooHigh);
+  m.yaw_rate_rad_s = 0.04;  // 2.3 deg/s passes the yaw-rate gate, but 0.8 m/s^2 at 20 m/s
+  EXPECT_EQ(gatePair(frame(1, 0), frame(2, 33), m, o), GateReason::kLateralAccelTooHigh);
+  m.accel_m_s2 = 2.0;  // braking in the curve: the acceleration gate comes first
+  EXPECT_EQ(gatePair(frame(1, 0), frame(2, 33), m, o), GateReason::kAccelTooHigh);
+  m.accel_m_s2 = 0.0;
   m.yaw_rate_rad_s = 0.0;
   EXPECT_EQ(gatePair(frame(1, 0), frame(2, 33), m, o), GateReason::kPass);
   EXPECT_STREQ(toString(GateReason::kYawRateTooHigh), "yaw_rate_too_high");
+  EXPECT_STREQ(toString(GateReason::kLateralAccelTooHigh), "lateral_accel_too_high");
 }
 
 TEST(Gating, WithoutVehicleOnlyFrameGatesApply) {
@@ -107,6 +139,10 @@ TEST(Gating, OptionsValidation) {
   o.max_yaw_rate_rad_s = 0.0;
   EXPECT_FALSE(o.isValid(&why));
   EXPECT_NE(why.find("max_yaw_rate"), std::string::npos);
+  o = GateOptions{};
+  o.max_lateral_accel_m_s2 = std::nan("");
+  EXPECT_FALSE(o.isValid(&why));
+  EXPECT_NE(why.find("gating.max_lateral_accel_m_s2"), std::string::npos) << why;
 }
 
 TEST(Gating, PairMotionCarriesOnlyMeasuredValues) {

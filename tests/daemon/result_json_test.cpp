@@ -51,7 +51,8 @@ class VisualRateCalibrator : public PairCalibrator {
 PipelineOptions options() {
   PipelineOptions o;
   o.camera = "front";
-  o.gating.max_yaw_rate_rad_s = 0.2;  // curves pass: the offset needs them
+  o.gating.max_yaw_rate_rad_s = 0.2;      // curves pass: the offset needs them
+  o.gating.max_lateral_accel_m_s2 = 3.0;  // 12 m/s x 0.2 rad/s
   o.vehicle_time_offset_ns = 12'500'000;
   return o;
 }

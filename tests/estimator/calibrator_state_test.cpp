@@ -38,6 +38,10 @@ TEST(CalibratorOptions, DefaultsAreValidAndBadValuesAreNamed) {
   o = {};
   o.min_measurements = 0;
   EXPECT_FALSE(validateCalibratorTunables(o, &why));
+  o = {};
+  o.roll_gradient_deg_per_m_s2 = std::nan("");
+  EXPECT_FALSE(validateCalibratorTunables(o, &why));
+  EXPECT_NE(why.find("roll_gradient_deg_per_m_s2"), std::string::npos);
 }
 
 // The correction parameterisation: z is a yaw change and y a pitch change for every mounting.
@@ -150,6 +154,50 @@ TEST_P(CalibratorConvergence, ConvergesFromTwoDegreesOff) {
 INSTANTIATE_TEST_SUITE_P(Outliers, CalibratorConvergence,
                          ::testing::Values(ConvergenceCase{0.0}, ConvergenceCase{0.2},
                                            ConvergenceCase{0.4}));
+
+// A measurement taken while the body rolls by phi_deg (left side up) on its suspension: the road
+// normal seen from the camera is the body's (0, sin phi, cos phi), the motion direction the body's
+// forward axis; the measured frame is built from those two.
+PairMeasurement rolledBodyMeasurement(const Eigen::Matrix3d& R_true, double phi_deg,
+                                      double lateral_accel_m_s2) {
+  const Eigen::Vector3d up_B(0.0, std::sin(phi_deg * kDeg), std::cos(phi_deg * kDeg));
+  const Eigen::Vector3d forward_B = Eigen::Vector3d::UnitX();
+  Eigen::Matrix3d R_measured_to_B;
+  R_measured_to_B << forward_B, up_B.cross(forward_B), up_B;
+  PairMeasurement m;
+  m.ok = true;
+  m.R_VtoC = R_true * R_measured_to_B;
+  m.lateral_accel_m_s2 = lateral_accel_m_s2;
+  m.height_m = 1.5;
+  return m;
+}
+
+// GIVEN the truth 2 deg off the nominal, a body rolling outward by 0.5 deg per m/s^2 and 300 pairs
+//   in left curves with a lateral acceleration of 0.1-0.4 m/s^2 (body roll 0.05-0.2 deg), plus
+//   0.05 deg of measurement noise
+// WHEN they are fed with the roll gradient configured (0.5), and without it (0)
+// THEN the configured gradient ends within 0.02 deg of the truth; without it the estimate is left
+//   rolled by about the mean body roll (0.125 deg)
+TEST(CalibratorCore, ConfiguredRollGradientRemovesTheBodyRollInCurves) {
+  const Eigen::Matrix3d R_true = rotationFromMounting({2.0, 7.0, -2.0});
+  const double gradient_deg_per_m_s2 = 0.5;
+  auto run = [&](double configured_gradient) {
+    CalibratorOptions o;
+    o.roll_gradient_deg_per_m_s2 = configured_gradient;
+    CalibratorCore core(frontNominal(), o);
+    MeasurementStream noise(5, 0.05, 0.0);
+    for (int i = 0; i < 300; ++i) {
+      const double a_lat = 0.1 + 0.1 * (i % 4);
+      const PairMeasurement noisy = noise.next(Eigen::Matrix3d::Identity(), 1.5);
+      const Eigen::Matrix3d R_noisy_true = R_true * noisy.R_VtoC;
+      core.update(i * kFrameNs,
+                  rolledBodyMeasurement(R_noisy_true, gradient_deg_per_m_s2 * a_lat, a_lat));
+    }
+    return rotationAngleDeg(R_true, core.calibration().R_VtoC);
+  };
+  EXPECT_LT(run(gradient_deg_per_m_s2), 0.02);
+  EXPECT_GT(run(0.0), 0.09);
+}
 
 // GIVEN a calibrated estimate WHEN the mounting steps by 1 deg THEN the status is recalibrating
 // within 10 s and the estimate is within 0.2 deg of the new truth within 30 s, then calibrated.
