@@ -28,6 +28,7 @@ struct Case {
   Scenario scenario;
   bool drift = false;  ///< report recalibration after the scenario's mount step
   double max_yaw_rate_rad_s = 1.0 * M_PI / 180.0;  ///< this program's yaw-rate gate
+  bool gate_lateral_accel = true;  ///< false: the steady curves of the yaw-rate sweep
 };
 
 /// Driving gate of this program (the daemon has the real gates).
@@ -35,6 +36,7 @@ struct Gate {
   double min_speed_m_s = 5.0;
   double max_yaw_rate_rad_s = 1.0 * kDegToRad;  ///< the case's
   double max_accel_m_s2 = 1.0;
+  double max_lateral_accel_m_s2 = 0.4;  ///< speed x yaw rate (the daemon's default gate)
 };
 
 /// Vehicle motion over [t0, t1) from the reported (noisy, scaled) vehicle samples; the
@@ -74,7 +76,8 @@ vcalib::PairMotion motionOf(const vcalib::sim::DriveSimulator& sim, int64_t t0, 
 bool passes(const Gate& g, const vcalib::PairMotion& m) {
   return m.speed_known && m.speed_m_s >= g.min_speed_m_s &&
          std::abs(m.yaw_rate_rad_s) <= g.max_yaw_rate_rad_s &&
-         std::abs(m.accel_m_s2) <= g.max_accel_m_s2;
+         std::abs(m.accel_m_s2) <= g.max_accel_m_s2 &&
+         std::abs(m.speed_m_s * m.yaw_rate_rad_s) <= g.max_lateral_accel_m_s2;
 }
 
 struct Result {
@@ -113,7 +116,7 @@ void report(const char* scenario, const char* estimator, const Result& r) {
 }
 
 void run(const Case& c, bool with_baseline, const std::vector<std::string>& trackers,
-         const std::vector<std::string>& rois, double roi_ratio,
+         const std::vector<std::string>& rois, const vcalib::CalibratorOptions& base,
          const vcalib::BlockMatchOptions& bm, bool allow_curves, bool with_translation_only) {
   vcalib::sim::DriveSimulator sim(c.scenario);
   if (!sim.valid()) {
@@ -125,9 +128,8 @@ void run(const Case& c, bool with_baseline, const std::vector<std::string>& trac
   nominal.angles.pitch_deg += 2.0;
   nominal.angles.roll_deg += 2.0;
   nominal.height_m *= 1.1;
-  vcalib::CalibratorOptions options;
+  vcalib::CalibratorOptions options = base;
   if (allow_curves) options.measurer.max_yaw_rate_rad_s = 0.1;  // 5.7 deg/s
-  options.measurer.rectify.roi_rule.max_resolution_ratio = roi_ratio;
   std::vector<Runner> runners;
   std::vector<std::string> names;
   {
@@ -166,6 +168,7 @@ void run(const Case& c, bool with_baseline, const std::vector<std::string>& trac
   if (with_baseline) names.push_back("opencv");
   Gate gate;
   gate.max_yaw_rate_rad_s = allow_curves ? 0.1 : c.max_yaw_rate_rad_s;
+  if (!c.gate_lateral_accel) gate.max_lateral_accel_m_s2 = INFINITY;
   const double step_s = c.scenario.mount_step_time_s;
   vcalib::Frame prev = sim.render(0);
   for (int64_t i = 1; i < sim.frameCount(); ++i) {
@@ -224,6 +227,16 @@ void run(const Case& c, bool with_baseline, const std::vector<std::string>& trac
     for (const auto& [reason, count] : run.cal->calibration().rejections)
       why += " " + reason + "=" + std::to_string(count);
     std::printf("|   %s rejections:%s\n", names[k].c_str(), why.c_str());
+    // The final error per axis (estimate minus truth) and the lever arm against the scenario's.
+    const vcalib::Calibration& cal = run.cal->calibration();
+    const vcalib::MountingAngles e = vcalib::mountingFromRotation(cal.R_VtoC),
+                                 t = vcalib::mountingFromRotation(
+                                     sim.truth(sim.frameCount() - 1).R_VtoC);
+    std::printf(
+        "|   %s final error yaw %+.3f pitch %+.3f roll %+.3f deg; lever arm %.2f m (%s, truth "
+        "%.2f)\n",
+        names[k].c_str(), e.yaw_deg - t.yaw_deg, e.pitch_deg - t.pitch_deg, e.roll_deg - t.roll_deg,
+        cal.lever_arm.x_m, vcalib::toString(cal.lever_arm.status), c.scenario.lever_arm_x_m);
   }
 }
 
@@ -263,7 +276,7 @@ std::vector<Case> cases(double seconds, uint64_t seed) {
   for (int w = 0; w <= 5; ++w) {
     Scenario curve = straight(vcalib::sim::frontCameraScenario(640, 480), 12.0);
     curve.motion = {MotionSegment{seconds, 12, 12, w * kDegToRad}};
-    out.push_back({"curve_" + std::to_string(w), curve, false, 6.0 * kDegToRad});
+    out.push_back({"curve_" + std::to_string(w), curve, false, 6.0 * kDegToRad, false});
   }
   // Real-car motion (sim "real": body pitch/roll like KITTI's OXTS, curves of 1-3 deg/s, graded
   // road, tree shadows, lever arm, CAN offset) on each camera, gated at the daemon's 3 deg/s.
@@ -297,6 +310,7 @@ int main(int argc, char** argv) {
   uint64_t seed = 1;  // --seed: the simulator's noise
   double roi_ratio =
       vcalib::RoadRoiRule{}.max_resolution_ratio;  // --roi-ratio: the derived far limit
+  vcalib::CalibratorOptions base;                  // --roll-gradient G: deg per m/s^2
   std::string only;
   bool baseline = true;
   bool translation_only = false;  // --with-translation-only: also the paper-003 pair model
@@ -309,6 +323,8 @@ int main(int argc, char** argv) {
       seconds = std::atof(argv[++i]);
     } else if (!std::strcmp(argv[i], "--roi-ratio") && i + 1 < argc) {
       roi_ratio = std::atof(argv[++i]);
+    } else if (!std::strcmp(argv[i], "--roll-gradient") && i + 1 < argc) {
+      base.roll_gradient_deg_per_m_s2 = std::atof(argv[++i]);
     } else if (!std::strcmp(argv[i], "--seed") && i + 1 < argc) {
       seed = std::strtoull(argv[++i], nullptr, 10);
     } else if (!std::strcmp(argv[i], "--scenario") && i + 1 < argc) {
@@ -344,14 +360,14 @@ int main(int argc, char** argv) {
         return 2;
       }
     } else {
-      std::fprintf(
-          stderr,
-          "usage: %s [--seconds S] [--seed N] [--scenario front_640|left_640|rear_640|"
-          "front_720_mix|front_640_step|{front_640,left_640,rear_640,front_720}_real|"
-          "front_640_real_step|curve_0..curve_5|curves] [--allow-curves] "
-          "[--no-baseline] [--with-translation-only] [--tracker klt|bm|both] "
-          "[--roi derived|fixed|both] [--roi-ratio R] [--bm-refine N] [--bm-wide-radius N]\n",
-          argv[0]);
+      std::fprintf(stderr,
+                   "usage: %s [--seconds S] [--seed N] [--scenario front_640|left_640|rear_640|"
+                   "front_720_mix|front_640_step|{front_640,left_640,rear_640,front_720}_real|"
+                   "front_640_real_step|curve_0..curve_5|curves] [--allow-curves] "
+                   "[--no-baseline] [--with-translation-only] [--tracker klt|bm|both] "
+                   "[--roi derived|fixed|both] [--roi-ratio R] [--roll-gradient G] [--bm-refine N] "
+                   "[--bm-wide-radius N]\n",
+                   argv[0]);
       return 2;
     }
   }
@@ -373,6 +389,11 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "--roi-ratio: %s\n", why.c_str());
       return 2;
     }
+    base.measurer.rectify.roi_rule = rule;
+    if (!base.isValid(&why)) {
+      std::fprintf(stderr, "--roll-gradient: %s\n", why.c_str());
+      return 2;
+    }
   }
   if (!(seconds > 1.0)) {
     std::fprintf(stderr, "--seconds must be > 1\n");
@@ -382,7 +403,8 @@ int main(int argc, char** argv) {
   std::printf(
       "Initial guess 2 deg off in yaw, pitch, roll and +10%% in height; odometer scale 1.01; "
       "pixel noise sigma 2; gate: speed >= 5 m/s, |yaw rate| <= 1 deg/s (3 deg/s on the *_real "
-      "drives, 6 deg/s on curve_*), |accel| <= 1 m/s^2.\n"
+      "drives, 6 deg/s on curve_*), |accel| <= 1 m/s^2, |speed x yaw rate| <= 0.4 m/s^2 (not on "
+      "curve_*).\n"
       "Times in seconds of drive time (t_ok: calibrated and <= 0.2 deg from then on; t_recal / "
       "t_new: after the 1 deg step).\n\n");
   std::printf("| %-14s | %-10s | %8s | %7s | %6s | %6s | %6s | %6s | %7s | %5s | %-13s |\n",
@@ -392,7 +414,7 @@ int main(int argc, char** argv) {
   for (const Case& c : cases(seconds, seed)) {
     const bool curve = c.name.rfind("curve_", 0) == 0;  // only when asked for: "curves" or one
     if ((only.empty() && !curve) || only == c.name || (curve && only == "curves"))
-      run(c, baseline, trackers, rois, roi_ratio, bm, allow_curves, translation_only);
+      run(c, baseline, trackers, rois, base, bm, allow_curves, translation_only);
   }
   return 0;
 }
