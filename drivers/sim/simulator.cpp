@@ -136,9 +136,11 @@ struct Hit {
   float wall_cos;  // curved walls: |d . wall normal|, for the footprint
 };
 
-// Newton steps after the quadratic first guess of a curved road's or wall's intersection (the
-// guess is within centimetres up to ~30 m; one step leaves micrometres).
-constexpr int kNewtonSteps = 1;
+// Newton steps after the quadratic first guess of a curved road's or wall's intersection. One
+// step was too few for the walls of a winding road: their rendered position then moved with the
+// camera's pose, which made the pair-motion yaw rate 7% large and ~50 ms late on the issue 11
+// drive (docs/BENCHMARKS.md, "Where the biases are and are not"); 8 steps: scale 1.00, 8 ms.
+constexpr int kNewtonSteps = 8;
 
 // Smallest positive root of a s^2 + b s + c = 0 (a may be 0), or -1 when there is none.
 inline float smallestPositiveRoot(float a, float b, float c) {
