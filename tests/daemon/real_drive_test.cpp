@@ -84,8 +84,8 @@ TEST(RealDrive, DISABLED_Drive0001MeetsTheRealRoadsTargets) {
 // deg off in motion direction.
 
 // GIVEN drive 0013 and the targets' setup WHEN it is replayed
-// THEN every target holds with the motion direction within 0.35 deg (measured 0.249 deg; the
-//   pure-translation pair model 0.75 deg)
+// THEN every target holds with the motion direction within 0.35 deg (measured 0.256 deg, 0.249
+//   before the lateral-acceleration gate; the pure-translation pair model 0.72 deg)
 TEST(RealDrive, Drive0013Accuracy) {
   VCALIB_REQUIRE_SHARED_DATA();
   expectTargets("2011_09_26_drive_0013_sync", 0.35, true);
@@ -93,8 +93,8 @@ TEST(RealDrive, Drive0013Accuracy) {
 
 // GIVEN drive 0001 and the targets' setup WHEN it is replayed
 // THEN height and pairs hold, the motion direction is within 1.0 deg of this drive's OXTS truth
-//   (measured 0.72 deg; but 0.05 deg from drive 0013's truth, same car, camera and day, whose OXTS
-//   truth lies 0.72 deg from this drive's: see BENCHMARKS)
+//   (measured 0.717 deg; but 0.05 deg from drive 0013's truth, same car, camera and day, whose
+//   OXTS truth lies 0.72 deg from this drive's: see BENCHMARKS)
 TEST(RealDrive, Drive0001Accuracy) {
   VCALIB_REQUIRE_SHARED_DATA();
   expectTargets("2011_09_26_drive_0001_sync", 1.0, false);
