@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+
 #include "estimator/synthetic_scene.h"
 
 namespace vcalib {
@@ -67,6 +69,44 @@ TEST(Translation, RejectsMismatchesAsOutliers) {
       EXPECT_FALSE(r.inlier[i]) << i;
     }
   }
+}
+
+// GIVEN 30% gross mismatches and a starting direction 0.01 deg off the truth (with its sign
+// flipped) WHEN refineTranslation starts there (no RANSAC) THEN every exact track is an inlier,
+// at most 3 of the 39 mismatches are (those that land within 1 px of their epipolar line), t_c
+// is within 0.02 deg of the truth with the sign from the depths; a start 30 deg off leaves too few
+// inliers.
+TEST(Translation, RefineFromANearbyDirectionSkipsTheSearch) {
+  std::mt19937_64 rng(5);
+  const test::SyntheticMount mnt = test::randomMount(rng, 0, 5);
+  test::SyntheticPairs s = scene(rng, mnt);
+  std::uniform_real_distribution<double> jump(-0.05, 0.05);
+  std::vector<bool> bad(s.m_cur.size(), false);
+  for (size_t i = 0; i < s.m_cur.size(); i += 3) {
+    s.m_cur[i] += Eigen::Vector2d(jump(rng) + 0.02, jump(rng) - 0.02);
+    bad[i] = true;
+  }
+  const Eigen::Vector3d truth = -mnt.R_VtoC.col(0);
+  const Eigen::Vector3d near =
+      Eigen::AngleAxisd(0.01 / kRad2Deg, mnt.R_VtoC.col(2)).toRotationMatrix() * truth;
+  const TranslationResult r =
+      refineTranslation(s.m_prev, s.m_cur, kFocal, -near, Eigen::Vector3d::Zero(), {});
+  ASSERT_TRUE(r.ok) << r.rejection;
+  EXPECT_LT(angleDeg(r.t_c, truth), 0.02);
+  int bad_inliers = 0;
+  for (size_t i = 0; i < bad.size(); ++i) {
+    if (bad[i])
+      bad_inliers += r.inlier[i] ? 1 : 0;
+    else
+      EXPECT_TRUE(r.inlier[i]) << i;
+  }
+  EXPECT_LE(bad_inliers, 3);
+  const Eigen::Vector3d far =
+      Eigen::AngleAxisd(30.0 / kRad2Deg, mnt.R_VtoC.col(2)).toRotationMatrix() * truth;
+  const TranslationResult f =
+      refineTranslation(s.m_prev, s.m_cur, kFocal, far, Eigen::Vector3d::Zero(), {});
+  EXPECT_FALSE(f.ok);
+  EXPECT_EQ(f.rejection, "too_few_epipolar_inliers");
 }
 
 // GIVEN pixel noise sigma WHEN estimated THEN the direction error grows with sigma and stays
