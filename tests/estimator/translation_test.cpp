@@ -26,6 +26,18 @@ test::SyntheticPairs scene(std::mt19937_64& rng, const test::SyntheticMount& mnt
   return test::moveAndProject(P, mnt.R_VtoC, 0.5);
 }
 
+// Every third current-frame point jumped by up to 0.05 (normalised): gross mismatches. Returns
+// which correspondences were moved.
+std::vector<bool> addMismatches(std::mt19937_64& rng, test::SyntheticPairs* s) {
+  std::uniform_real_distribution<double> jump(-0.05, 0.05);
+  std::vector<bool> bad(s->m_cur.size(), false);
+  for (size_t i = 0; i < s->m_cur.size(); i += 3) {
+    s->m_cur[i] += Eigen::Vector2d(jump(rng) + 0.02, jump(rng) - 0.02);
+    bad[i] = true;
+  }
+  return bad;
+}
+
 double angleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   return std::atan2(a.cross(b).norm(), a.dot(b)) * kRad2Deg;
 }
@@ -54,12 +66,7 @@ TEST(Translation, RejectsMismatchesAsOutliers) {
   std::mt19937_64 rng(2);
   const test::SyntheticMount mnt = test::randomMount(rng, 0, 5);
   test::SyntheticPairs s = scene(rng, mnt);
-  std::uniform_real_distribution<double> jump(-0.05, 0.05);
-  std::vector<bool> bad(s.m_prev.size(), false);
-  for (size_t i = 0; i < s.m_cur.size(); i += 3) {
-    s.m_cur[i] += Eigen::Vector2d(jump(rng) + 0.02, jump(rng) - 0.02);
-    bad[i] = true;
-  }
+  const std::vector<bool> bad = addMismatches(rng, &s);
   const TranslationResult r =
       estimateTranslation(s.m_prev, s.m_cur, kFocal, Eigen::Vector3d::Zero(), {});
   ASSERT_TRUE(r.ok) << r.rejection;
@@ -80,12 +87,7 @@ TEST(Translation, RefineFromANearbyDirectionSkipsTheSearch) {
   std::mt19937_64 rng(5);
   const test::SyntheticMount mnt = test::randomMount(rng, 0, 5);
   test::SyntheticPairs s = scene(rng, mnt);
-  std::uniform_real_distribution<double> jump(-0.05, 0.05);
-  std::vector<bool> bad(s.m_cur.size(), false);
-  for (size_t i = 0; i < s.m_cur.size(); i += 3) {
-    s.m_cur[i] += Eigen::Vector2d(jump(rng) + 0.02, jump(rng) - 0.02);
-    bad[i] = true;
-  }
+  const std::vector<bool> bad = addMismatches(rng, &s);
   const Eigen::Vector3d truth = -mnt.R_VtoC.col(0);
   const Eigen::Vector3d near =
       Eigen::AngleAxisd(0.01 / kRad2Deg, mnt.R_VtoC.col(2)).toRotationMatrix() * truth;
