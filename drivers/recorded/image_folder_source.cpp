@@ -96,45 +96,109 @@ int ImageFolderSource::open() {
   if (names.empty()) return failOpen(-ENOENT, image_dir_ + ": no PNG, JPEG or PGM images");
   if (!sortImageNames(&names, &why)) return failOpen(-EINVAL, image_dir_ + ": " + why);
   const int64_t count = static_cast<int64_t>(names.size());
-
+  // Numbered images (every stem a number) sit at the slot of their number: a missing number is a
+  // dropped frame (its slot stays empty), not a reason to refuse the folder.
+  std::vector<int64_t> numbers;
+  for (const auto& n : names) {
+    const std::string stem = fs::path(n).stem().string();
+    if (stem.empty() || stem.size() > 18 ||
+        !std::all_of(stem.begin(), stem.end(), [](char c) { return c >= '0' && c <= '9'; })) {
+      numbers.clear();
+      break;
+    }
+    numbers.push_back(std::stoll(stem));
+  }
   const std::string ts_path = options_.timestamps_path.empty()
                                   ? (fs::path(image_dir_) / "timestamps.txt").string()
                                   : options_.timestamps_path;
   std::vector<int64_t> t_ns;
+  int64_t slots = count;
+  number_offset_ = 0;
   if (fs::exists(ts_path, ec)) {
     if (!readTimestampFile(ts_path, &t_ns, &why)) return failOpen(-EINVAL, why);
-    if (static_cast<int64_t>(t_ns.size()) != count)
-      return failOpen(-EINVAL, ts_path + ": " + std::to_string(t_ns.size()) + " timestamps for " +
-                                   std::to_string(count) + " images in " + image_dir_);
+    const int64_t n_ts = static_cast<int64_t>(t_ns.size());
+    const std::string mismatch = ts_path + ": " + std::to_string(n_ts) + " timestamps for " +
+                                 std::to_string(count) + " images in " + image_dir_;
+    if (n_ts != count) {
+      // Image number k has timestamp line k + 1 (numbers from 0, as KITTI's) or line k (from 1).
+      if (count > n_ts) return failOpen(-EINVAL, mismatch);
+      if (numbers.empty())
+        return failOpen(-EINVAL, mismatch +
+                                     " (the names are not numbers, so a missing image "
+                                     "cannot be placed)");
+      if (numbers.back() < n_ts)
+        number_offset_ = 0;
+      else if (numbers.front() >= 1 && numbers.back() <= n_ts)
+        number_offset_ = 1;
+      else
+        return failOpen(-EINVAL,
+                        mismatch + ": image " + names.back() +
+                            " has no timestamp line (numbers from 0 or 1 index the lines)");
+      slots = n_ts;
+    }
   } else if (!options_.timestamps_path.empty()) {
     return failOpen(-ENOENT, ts_path + ": timestamp file not found");
   } else if (options_.fixed_fps > 0) {
-    for (int64_t i = 0; i < count; ++i)
+    if (!numbers.empty()) {
+      number_offset_ = numbers.front();
+      slots = numbers.back() - numbers.front() + 1;
+      if (slots - count > count)
+        return failOpen(-EINVAL, image_dir_ + ": the image numbers " +
+                                     std::to_string(numbers.front()) + ".." +
+                                     std::to_string(numbers.back()) + " have more gaps (" +
+                                     std::to_string(slots - count) + ") than images (" +
+                                     std::to_string(count) + ")");
+    }
+    for (int64_t i = 0; i < slots; ++i)
       t_ns.push_back(std::llround(static_cast<double>(i) * 1e9 / options_.fixed_fps));
   } else {
     return failOpen(-ENOENT, ts_path + ": not found, and no fixed frame rate is set");
   }
-  if (options_.start_index >= count)
+  if (options_.start_index >= slots)
     return failOpen(-EINVAL, image_dir_ + ": start index " + std::to_string(options_.start_index) +
-                                 " but only " + std::to_string(count) + " images");
-  for (auto& n : names) n = (fs::path(image_dir_) / n).string();
-  files_ = std::move(names);
+                                 " but only " + std::to_string(slots) + " images");
+  std::vector<std::string> files(static_cast<size_t>(slots));
+  for (int64_t i = 0; i < count; ++i) {
+    const int64_t slot = slots == count ? i : numbers[static_cast<size_t>(i)] - number_offset_;
+    files[static_cast<size_t>(slot)] =
+        (fs::path(image_dir_) / names[static_cast<size_t>(i)]).string();
+  }
+  // Names of missing images: the numbering's zero padding and extension (of the first image).
+  const std::string first_stem = fs::path(names.front()).stem().string();
+  name_width_ = first_stem.size() > 1 && first_stem[0] == '0' ? first_stem.size() : 0;
+  name_ext_ = fs::path(names.front()).extension().string();
+  files_ = std::move(files);
   t_ns_ = std::move(t_ns);
   period_ns_ = medianPeriodNs(t_ns_);
   next_ = options_.start_index;
-  end_ = options_.max_frames > 0 ? std::min(count, next_ + options_.max_frames) : count;
-
-  // The first delivered image fixes the size every other image must have.
-  cv::Mat first;
-  try {
-    first = cv::imread(files_[next_], cv::IMREAD_GRAYSCALE);
-  } catch (const cv::Exception& e) {
-    return failOpen(-EIO, files_[next_] + ": cannot decode image: " + e.what());
+  end_ = options_.max_frames > 0 ? std::min(slots, next_ + options_.max_frames) : slots;
+  missing_ = 0;
+  for (int64_t i = next_; i < end_; ++i) missing_ += files_[static_cast<size_t>(i)].empty();
+  if (missing_ > 0) {
+    int64_t first = next_;
+    while (!files_[static_cast<size_t>(first)].empty()) ++first;
+    VCALIB_LOG_WARN(log_prefix_, "%s: %lld of %lld images missing (dropped frames), the first %s",
+                    image_dir_.c_str(), static_cast<long long>(missing_),
+                    static_cast<long long>(end_ - next_), expectedPath(first).c_str());
   }
-  if (first.empty()) return failOpen(-EIO, files_[next_] + ": cannot decode image");
+
+  // The first decodable image fixes the size every other image must have (the ones before it
+  // are dropped frames, reported by read()).
+  cv::Mat first;
+  std::string first_error;
+  for (int64_t i = next_; i < end_ && first.empty(); ++i) {
+    const std::string& path = files_[static_cast<size_t>(i)];
+    if (path.empty()) continue;
+    first_error = decodeGrey(path, &first);
+    if (first.empty()) continue;
+    first_path_ = path;
+  }
+  if (first.empty())
+    return failOpen(-EIO, first_error.empty() ? image_dir_ + ": no image to deliver"
+                                              : first_error + " (and no other image decodes)");
   if (options_.expected_width > 0 &&
       (first.cols != options_.expected_width || first.rows != options_.expected_height))
-    return failOpen(-EINVAL, files_[next_] + ": image is " + std::to_string(first.cols) + "x" +
+    return failOpen(-EINVAL, first_path_ + ": image is " + std::to_string(first.cols) + "x" +
                                  std::to_string(first.rows) + ", expected " +
                                  std::to_string(options_.expected_width) + "x" +
                                  std::to_string(options_.expected_height));
@@ -151,36 +215,49 @@ void ImageFolderSource::close() {
   state_ = SourceState::kClosed;
 }
 
+std::string ImageFolderSource::expectedPath(int64_t slot) const {
+  std::string number = std::to_string(slot + number_offset_);
+  if (number.size() < name_width_) number.insert(0, name_width_ - number.size(), '0');
+  return (fs::path(image_dir_) / (number + name_ext_)).string();
+}
+
+std::string ImageFolderSource::decodeGrey(const std::string& path, cv::Mat* img) {
+  try {
+    *img = cv::imread(path, cv::IMREAD_GRAYSCALE);
+  } catch (const cv::Exception& e) {
+    img->release();
+    return path + ": cannot decode image: " + e.what();
+  }
+  return img->empty() ? path + ": cannot decode image" : "";
+}
+
 int ImageFolderSource::read(Frame* frame, int /*timeout_ms*/) {
   if (state_ == SourceState::kClosed) return -EBADF;
   if (next_ >= end_) {
     state_ = SourceState::kEndOfStream;
     return -ENODATA;
   }
-  const std::string& path = files_[next_];
+  // A bad slot is passed over: the next read() delivers the image after it, whose sequence
+  // number then shows the gap.
+  const int64_t slot = next_++;
+  const std::string& path = files_[static_cast<size_t>(slot)];
+  if (path.empty()) {
+    error_ = expectedPath(slot) + ": missing (the frame has a timestamp but no image)";
+    ++stats_.dropped;
+    return -ENOENT;
+  }
   cv::Mat img;
-  try {
-    img = cv::imread(path, cv::IMREAD_GRAYSCALE);
-  } catch (const cv::Exception& e) {
-    error_ = path + ": cannot decode image: " + e.what();
-    VCALIB_LOG_ERROR(log_prefix_, "%s", error_.c_str());
-    return -EIO;
-  }
-  if (img.empty()) {
-    error_ = path + ": cannot decode image";
-    VCALIB_LOG_ERROR(log_prefix_, "%s", error_.c_str());
-    return -EIO;
-  }
-  if (img.cols != width_ || img.rows != height_) {
+  error_ = decodeGrey(path, &img);
+  if (error_.empty() && (img.cols != width_ || img.rows != height_))
     error_ = path + ": image is " + std::to_string(img.cols) + "x" + std::to_string(img.rows) +
              ", but the first image is " + std::to_string(width_) + "x" + std::to_string(height_);
-    VCALIB_LOG_ERROR(log_prefix_, "%s", error_.c_str());
+  if (!error_.empty()) {
+    ++stats_.dropped;
     return -EIO;
   }
-  frame->t_ns = t_ns_[next_];
-  frame->sequence = static_cast<uint64_t>(next_);
+  frame->t_ns = t_ns_[static_cast<size_t>(slot)];
+  frame->sequence = static_cast<uint64_t>(slot);
   frame->gray = std::move(img);
-  ++next_;
   ++stats_.frames;
   return 0;
 }

@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include <opencv2/core.hpp>
+
 #include "drivers/camera/frame_source.h"
 
 namespace vcalib::recorded {
@@ -27,9 +29,15 @@ struct ImageFolderOptions {
 /// Reads DIR/*.{png,jpg,jpeg,pgm} (or DIR/frames/... when DIR has a frames/ folder, as the
 /// simulator's drive writer lays it out) in name order (numeric order when every name is a
 /// number), as 8-bit grey. open() validates the folder: at least one image, the timestamp file
-/// (one per image, strictly increasing) or a fixed rate, the start index, and the first image's
-/// size. read() fails with -EIO on an unreadable image or one whose size differs, naming the
-/// file; it does not skip it.
+/// (strictly increasing) or a fixed rate, the start index, and the first decodable image's size.
+/// The timestamp file has one line per image; when images are numbered (every stem a number),
+/// it may have more: image k has line k + 1 (numbers from 0, as KITTI's) or line k (from 1), and
+/// a line without its image is a missing image (a dropped frame). With a fixed rate, numbered
+/// images are placed by number from the first one, so a gap in the numbers is missing images.
+/// read() passes over a missing image (-ENOENT) and over one that cannot be decoded or whose
+/// size differs (-EIO), naming the file in lastError() and counting it in stats().dropped; the
+/// next read() delivers the image after it, with its own index as the sequence number (so the
+/// gap shows as non-consecutive frames).
 class ImageFolderSource : public FrameSource {
  public:
   ImageFolderSource(std::string dir, ImageFolderOptions options = {});
@@ -40,7 +48,8 @@ class ImageFolderSource : public FrameSource {
   /// 0, or -ENOENT (folder or timestamp file missing), -EINVAL (invalid content); see lastError().
   int open() override;
   void close() override;
-  /// 0 with the next frame; -ENODATA at the end; -EIO on a bad image; -EBADF when not open.
+  /// 0 with the next frame; -ENODATA at the end; -ENOENT for a missing image, -EIO for a bad one
+  /// (each passed over: read() again for the next); -EBADF when not open.
   int read(Frame* frame, int timeout_ms) override;
   SourceState state() const override { return state_; }
   FrameSourceStats stats() const override { return stats_; }
@@ -51,15 +60,24 @@ class ImageFolderSource : public FrameSource {
   const std::string& lastError() const { return error_; }
   /// The folder the images are read from (DIR or DIR/frames), valid after open().
   const std::string& imageDir() const { return image_dir_; }
-  /// All images of the folder in delivery order and their timestamps, valid after open().
+  /// All images of the folder in delivery order ("" for a missing one) and their timestamps, one
+  /// per frame slot, valid after open().
   const std::vector<std::string>& files() const { return files_; }
   const std::vector<int64_t>& timestampsNs() const { return t_ns_; }
+  /// The image that fixed the size (the first decodable one delivered), valid after open().
+  const std::string& firstImagePath() const { return first_path_; }
+  /// Missing images among the frames to deliver (timestamps or numbers without an image).
+  int64_t missingImages() const { return missing_; }
   /// Image size (from the first delivered image), valid after open().
   int width() const { return width_; }
   int height() const { return height_; }
 
  private:
   int failOpen(int err, const std::string& msg);
+  /// The path a missing image of this slot would have (the numbering's padding and extension).
+  std::string expectedPath(int64_t slot) const;
+  /// Reads path as 8-bit grey into *img; "" or the problem naming the file (img then empty).
+  static std::string decodeGrey(const std::string& path, cv::Mat* img);
 
   std::string dir_;
   ImageFolderOptions options_;
@@ -74,6 +92,11 @@ class ImageFolderSource : public FrameSource {
   int64_t end_ = 0;   ///< one past the last image to deliver
   int width_ = 0, height_ = 0;
   int64_t period_ns_ = 0;
+  int64_t number_offset_ = 0;  ///< image number of slot 0 (numbered images)
+  size_t name_width_ = 0;      ///< zero-padded width of the numbers (0: not padded)
+  std::string name_ext_;       ///< extension of the numbered images
+  std::string first_path_;
+  int64_t missing_ = 0;
 };
 
 /// Median (the upper one for an even count) difference of consecutive timestamps, ns (0 for

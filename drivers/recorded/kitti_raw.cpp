@@ -155,16 +155,31 @@ bool loadKittiRaw(const std::string& dir, const KittiRawOptions& options, Record
     if (ec) return fail(why, (oxts / "data").string() + ": cannot list: " + ec.message());
     if (!sortImageNames(&names, &problem))
       return fail(why, (oxts / "data").string() + ": " + problem);
-    if (names.size() != t_ns.size())
-      return fail(why, (oxts / "timestamps.txt").string() + ": " + std::to_string(t_ns.size()) +
-                           " timestamps for " + std::to_string(names.size()) + " files in " +
-                           (oxts / "data").string());
+    // File k has timestamp line k + 1; a line without its file is a lost OXTS sample (as real
+    // recordings have), which leaves a gap in the vehicle data, not a refused drive.
+    std::vector<size_t> line(names.size());
+    for (size_t i = 0; i < names.size(); ++i) line[i] = i;
+    if (names.size() != t_ns.size()) {
+      const std::string mismatch = (oxts / "timestamps.txt").string() + ": " +
+                                   std::to_string(t_ns.size()) + " timestamps for " +
+                                   std::to_string(names.size()) + " files in " +
+                                   (oxts / "data").string();
+      for (size_t i = 0; i < names.size(); ++i) {
+        const std::string stem = fs::path(names[i]).stem().string();
+        if (stem.empty() || stem.size() > 18 || stem.find_first_not_of("0123456789") != stem.npos)
+          return fail(why, mismatch);
+        line[i] = static_cast<size_t>(std::stoll(stem));
+        if (line[i] >= t_ns.size()) return fail(why, mismatch);
+      }
+      VCALIB_LOG_WARN("recorded", "%s: %zu OXTS files missing (samples lost)", mismatch.c_str(),
+                      t_ns.size() - names.size());
+    }
     for (size_t i = 0; i < names.size(); ++i) {
       const std::string path = (oxts / "data" / names[i]).string();
       std::string text;
       VehicleSample s;
       if (!readTextFile(path, &text, why) || !parseOxtsLine(text, path, &s, why)) return false;
-      s.t_ns = t_ns[i];
+      s.t_ns = t_ns[line[i]];
       vehicle.push_back(s);
     }
   }

@@ -23,7 +23,9 @@ struct KittiRawOptions {
 /// image_0X/data/ with image_0X/timestamps.txt (KITTI date-time), vehicle samples from oxts/data/
 /// (forward velocity vf and yaw rate wu, fields 9 and 23 of the devkit's 30) with
 /// oxts/timestamps.txt when oxts/ exists, intrinsics from calib_cam_to_cam.txt when found
-/// (see parseKittiRawCalib). False with *why naming the file, line, key and problem.
+/// (see parseKittiRawCalib). A timestamp line without its image is a missing frame
+/// (ImageFolderSource), one without its oxts file a lost sample (warned about; file k keeps line
+/// k + 1). False with *why naming the file, line, key and problem.
 bool loadKittiRaw(const std::string& dir, const KittiRawOptions& options, RecordedDrive* drive,
                   std::string* why);
 

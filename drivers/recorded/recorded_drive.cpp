@@ -99,8 +99,7 @@ bool openRecordedDrive(const std::string& path, const RecordedDriveOptions& opti
     }
     const auto* images = dynamic_cast<const ImageFolderSource*>(d.frames.get());
     if (camera && images &&
-        !checkImageSize(*camera, images->width(), images->height(),
-                        images->files()[static_cast<size_t>(options.start_index)], why))
+        !checkImageSize(*camera, images->width(), images->height(), images->firstImagePath(), why))
       return false;
   } else {
     if (!camera && isFile(root / "intrinsics.yaml")) {

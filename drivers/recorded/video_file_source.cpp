@@ -142,9 +142,9 @@ int VideoFileSource::read(Frame* frame, int /*timeout_ms*/) {
                           std::to_string(gray.rows) + ", the video is " + std::to_string(width_) +
                           "x" + std::to_string(height_));
   if (have_last_t_ && t_ns <= last_t_ns_)
-    return fail(-EIO, where + "timestamp " + formatSeconds(t_ns) + " s is not after " +
-                          formatSeconds(last_t_ns_) +
-                          " s of the previous frame; set a fixed frame rate");
+    return fail(-EINVAL, where + "timestamp " + formatSeconds(t_ns) + " s is not after " +
+                             formatSeconds(last_t_ns_) +
+                             " s of the previous frame; set a fixed frame rate");
   last_t_ns_ = t_ns;
   have_last_t_ = true;
   frame->t_ns = t_ns;

@@ -39,8 +39,9 @@ class VideoFileSource : public FrameSource {
   /// 0, or -ENOENT (no such file), -EINVAL (not a decodable video, bad options or size).
   int open() override;
   void close() override;
-  /// 0 with the next frame; -ENODATA at the end; -EIO on a size change or non-increasing
-  /// timestamp; -EBADF when not open.
+  /// 0 with the next frame; -ENODATA at the end; -EIO on a frame of another size (passed over:
+  /// read() again for the next, whose sequence number shows the gap); -EINVAL on a non-increasing
+  /// timestamp (the file needs a fixed frame rate); -EBADF when not open.
   int read(Frame* frame, int timeout_ms) override;
   SourceState state() const override { return state_; }
   FrameSourceStats stats() const override { return stats_; }

@@ -2,8 +2,10 @@
 #include "drivers/recorded/image_folder_source.h"
 
 #include <cerrno>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
@@ -118,12 +120,22 @@ TEST(ImageFolderSource, OpenErrorsNameThePlace) {
     EXPECT_EQ(src.lastError(), dir + "/timestamps.txt: not found, and no fixed frame rate is set");
     EXPECT_EQ(src.state(), SourceState::kClosed);
   }
-  writeFile(dir + "/timestamps.txt", "0.1\n0.2\n0.3\n");
+  writeFile(dir + "/timestamps.txt", "0.1\n");
   {
     ImageFolderSource src(dir);
     EXPECT_EQ(src.open(), -EINVAL);
-    EXPECT_EQ(src.lastError(), dir + "/timestamps.txt: 3 timestamps for 2 images in " + dir);
+    EXPECT_EQ(src.lastError(), dir + "/timestamps.txt: 1 timestamps for 2 images in " + dir);
   }
+  writeFile(dir + "/timestamps.txt", "0.1\n0.2\n0.3\n0.4\n");
+  cv::imwrite(dir + "/7.png", idImage(7));
+  {
+    ImageFolderSource src(dir);
+    EXPECT_EQ(src.open(), -EINVAL);
+    EXPECT_EQ(src.lastError(), dir + "/timestamps.txt: 4 timestamps for 3 images in " + dir +
+                                   ": image 7.png has no timestamp line (numbers from 0 or 1 "
+                                   "index the lines)");
+  }
+  std::filesystem::remove(dir + "/7.png");
   writeFile(dir + "/timestamps.txt", "0.2\n0.2\n");
   {
     ImageFolderSource src(dir);
@@ -171,7 +183,11 @@ TEST(ImageFolderSource, OpenErrorsNameThePlace) {
   }
 }
 
-TEST(ImageFolderSource, BadImageFailsTheReadAndIsNotSkipped) {
+// GIVEN a folder whose second image is not a PNG and whose third has another size
+// WHEN read
+// THEN each bad image fails its read with -EIO naming the file and is passed over (counted as
+//   dropped); the end follows
+TEST(ImageFolderSource, BadImageFailsTheReadAndIsPassedOver) {
   const std::string dir = test::scratchDir();
   cv::imwrite(dir + "/0.png", idImage(0));
   writeFile(dir + "/1.png", "this is not a PNG");
@@ -183,9 +199,117 @@ TEST(ImageFolderSource, BadImageFailsTheReadAndIsNotSkipped) {
   ASSERT_EQ(src.read(&f, 0), 0);
   EXPECT_EQ(src.read(&f, 0), -EIO);
   EXPECT_EQ(src.lastError(), dir + "/1.png: cannot decode image");
-  EXPECT_EQ(src.read(&f, 0), -EIO);  // the same image again, not the next one
-  EXPECT_EQ(src.lastError(), dir + "/1.png: cannot decode image");
+  EXPECT_EQ(src.read(&f, 0), -EIO);  // the next image, of another size
+  EXPECT_EQ(src.lastError(), dir + "/2.png: image is 64x48, but the first image is 32x24");
+  EXPECT_EQ(src.read(&f, 0), -ENODATA);
   EXPECT_EQ(src.stats().frames, 1);
+  EXPECT_EQ(src.stats().dropped, 2);
+}
+
+// GIVEN a KITTI-style numbered sequence (0000000000.png ...) of 6 timestamps whose image 2 is
+//   missing and whose image 4 is a truncated PNG
+// WHEN opened and read
+// THEN it opens (the timestamps are not refused); image 2 fails its read with -ENOENT naming the
+//   missing file, image 4 with -EIO naming it; every delivered frame has its own timestamp and
+//   its index as the sequence number, so the gaps show
+TEST(ImageFolderSource, MissingAndTruncatedImagesOfANumberedSequenceAreDroppedFrames) {
+  const std::string dir = test::scratchDir();
+  char name[32];
+  for (int i = 0; i < 6; ++i) {
+    std::snprintf(name, sizeof name, "/%010d.png", i);
+    if (i != 2) ASSERT_TRUE(cv::imwrite(dir + name, idImage(i)));
+  }
+  const std::string truncated = dir + "/0000000004.png";
+  std::filesystem::resize_file(truncated, std::filesystem::file_size(truncated) / 2);
+  writeFile(dir + "/timestamps.txt", "0.0\n0.1\n0.2\n0.3\n0.4\n0.5\n");
+  ImageFolderSource src(dir);
+  ASSERT_EQ(src.open(), 0) << src.lastError();
+  EXPECT_EQ(src.frameCount(), 6);
+  EXPECT_EQ(src.missingImages(), 1);
+  EXPECT_EQ(src.files()[2], "");
+  std::vector<int> delivered;
+  int missing = 0, bad = 0;
+  for (int k = 0; k < 10; ++k) {
+    Frame f;
+    const int rc = src.read(&f, 0);
+    if (rc == -ENODATA) break;
+    if (rc == -ENOENT) {
+      ++missing;
+      EXPECT_EQ(src.lastError().rfind(dir + "/0000000002.png: missing", 0), 0u) << src.lastError();
+      continue;
+    }
+    if (rc == -EIO) {
+      ++bad;
+      EXPECT_EQ(src.lastError().rfind(truncated + ": cannot decode image", 0), 0u)
+          << src.lastError();
+      continue;
+    }
+    ASSERT_EQ(rc, 0) << src.lastError();
+    EXPECT_EQ(f.gray.at<uint8_t>(0, 0), static_cast<int>(f.sequence));
+    EXPECT_EQ(f.t_ns, static_cast<int64_t>(f.sequence) * 100'000'000);
+    delivered.push_back(static_cast<int>(f.sequence));
+  }
+  EXPECT_EQ(delivered, (std::vector<int>{0, 1, 3, 5}));
+  EXPECT_EQ(missing, 1);
+  EXPECT_EQ(bad, 1);
+  EXPECT_EQ(src.stats().dropped, 2);
+}
+
+// GIVEN numbered images from 1 (1.png, 3.png) with 3 timestamp lines, and numbered images from 10
+//   with a gap (10, 11, 13) at a fixed rate
+// WHEN read THEN image k has line k, and the gap at the fixed rate is a missing image 12.png
+TEST(ImageFolderSource, NumberingFromOneAndGapsAtAFixedRate) {
+  {
+    const std::string dir = test::scratchDir();
+    cv::imwrite(dir + "/1.png", idImage(1));
+    cv::imwrite(dir + "/3.png", idImage(3));
+    writeFile(dir + "/timestamps.txt", "1\n2\n3\n");
+    ImageFolderSource src(dir);
+    ASSERT_EQ(src.open(), 0) << src.lastError();
+    Frame f;
+    ASSERT_EQ(src.read(&f, 0), 0);
+    EXPECT_EQ(f.t_ns, 1'000'000'000);
+    EXPECT_EQ(src.read(&f, 0), -ENOENT);
+    EXPECT_EQ(src.lastError().rfind(dir + "/2.png: missing", 0), 0u) << src.lastError();
+    ASSERT_EQ(src.read(&f, 0), 0);
+    EXPECT_EQ(f.t_ns, 3'000'000'000);
+    EXPECT_EQ(f.gray.at<uint8_t>(0, 0), 3);
+  }
+  {
+    const std::string dir = test::scratchDir();
+    for (int i : {10, 11, 13}) cv::imwrite(dir + "/" + std::to_string(i) + ".png", idImage(i));
+    ImageFolderOptions opt;
+    opt.fixed_fps = 10;
+    ImageFolderSource src(dir, opt);
+    ASSERT_EQ(src.open(), 0) << src.lastError();
+    EXPECT_EQ(src.frameCount(), 4);
+    Frame f;
+    ASSERT_EQ(src.read(&f, 0), 0);
+    ASSERT_EQ(src.read(&f, 0), 0);
+    EXPECT_EQ(src.read(&f, 0), -ENOENT);
+    EXPECT_EQ(src.lastError().rfind(dir + "/12.png: missing", 0), 0u) << src.lastError();
+    ASSERT_EQ(src.read(&f, 0), 0);
+    EXPECT_EQ(f.sequence, 3u);
+    EXPECT_EQ(f.t_ns, 300'000'000);
+  }
+}
+
+// GIVEN a folder whose first image cannot be decoded
+// WHEN opened THEN the second fixes the size; the first fails its read and the second follows
+TEST(ImageFolderSource, UndecodableFirstImageIsADroppedFrame) {
+  const std::string dir = test::scratchDir();
+  writeFile(dir + "/0.png", "not a PNG");
+  cv::imwrite(dir + "/1.png", idImage(1));
+  ImageFolderOptions opt;
+  opt.fixed_fps = 10;
+  ImageFolderSource src(dir, opt);
+  ASSERT_EQ(src.open(), 0) << src.lastError();
+  EXPECT_EQ(src.width(), 32);
+  EXPECT_EQ(src.firstImagePath(), dir + "/1.png");
+  Frame f;
+  EXPECT_EQ(src.read(&f, 0), -EIO);
+  ASSERT_EQ(src.read(&f, 0), 0);
+  EXPECT_EQ(f.sequence, 1u);
 }
 
 TEST(ImageFolderSource, ImageOfAnotherSizeFailsTheRead) {

@@ -137,9 +137,19 @@ TEST(KittiRaw, OxtsErrors) {
   writeFile(dir + "/oxts/data/0000000001.txt", "");
   EXPECT_FALSE(loadKittiRaw(dir, {}, &drive, &why));
   EXPECT_EQ(why, dir + "/oxts/data/0000000001.txt: empty oxts file");
+  // A lost OXTS file (a timestamp line without its file) is a gap in the vehicle data: file k
+  // keeps timestamp line k + 1.
   std::filesystem::remove(dir + "/oxts/data/0000000001.txt");
+  ASSERT_TRUE(loadKittiRaw(dir, {}, &drive, &why)) << why;
+  ASSERT_EQ(drive.vehicle.size(), 2u);
+  const int64_t t0 = 1317042145000012345LL;
+  EXPECT_EQ(drive.vehicle[1].t_ns, t0 + 200000000LL);
+  EXPECT_DOUBLE_EQ(drive.vehicle[1].speed_m_s, 12);
+  // A file whose number has no timestamp line cannot be placed.
+  std::filesystem::rename(dir + "/oxts/data/0000000002.txt", dir + "/oxts/data/0000000009.txt");
   EXPECT_FALSE(loadKittiRaw(dir, {}, &drive, &why));
   EXPECT_EQ(why, dir + "/oxts/timestamps.txt: 3 timestamps for 2 files in " + dir + "/oxts/data");
+  drive = RecordedDrive{};
   writeFile(dir + "/oxts/timestamps.txt", "2011-09-26 13:02:25.1\n2011-09-26 13:02:25.0\n");
   EXPECT_FALSE(loadKittiRaw(dir, {}, &drive, &why));
   EXPECT_EQ(why.rfind(dir + "/oxts/timestamps.txt:2: timestamp", 0), 0u) << why;
