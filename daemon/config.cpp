@@ -359,8 +359,9 @@ void parseAll(Ctx* ctx, const YAML::Node& root, DaemonConfig* c) {
   if (ctx->ok() && c->camera.source == CameraConfig::Source::kRecording &&
       !ctx->supplies.intrinsics)
     check(ctx, top, "intrinsics", !c->intrinsics_path.empty(),
-          "required: the recording brings no intrinsics (an intrinsics file here or "
-          "vcalib replay --intrinsics FILE; or camera.source sim:<scenario> for its camera)");
+          "required: the recording brings no intrinsics (an intrinsics file here, vcalib "
+          "replay --intrinsics FILE, or intrinsics.yaml in the --frames folder; or "
+          "camera.source sim:<scenario> for its camera)");
 
   {
     Map m = top.sub("mounting");
@@ -383,6 +384,22 @@ void parseAll(Ctx* ctx, const YAML::Node& root, DaemonConfig* c) {
     m.finish();
   }
   parseVehicle(ctx, top.sub("vehicle"), &c->vehicle);
+  if (ctx->ok() && c->camera.source == CameraConfig::Source::kV4l2 &&
+      c->vehicle.source == VehicleConfig::Source::kSim) {
+    // The simulator's CAN bus has no samples for a real camera: every pair would be stale.
+    const YAML::Node vehicle = top.has("vehicle") ? top.node()["vehicle"] : YAML::Node();
+    const bool given = vehicle.IsMap() && vehicle["source"].IsDefined();
+    if (given)
+      ctx->fail(vehicle["source"], "vehicle.source",
+                "sim: (the simulator's CAN bus) cannot serve a v4l2: camera: give "
+                "can:<interface> (with vehicle.dbc and the signals) or none (images only, "
+                "height unknown)");
+    else
+      ctx->fail(vehicle.IsDefined() ? vehicle : root, "vehicle.source",
+                "required for a v4l2: camera: can:<interface> (with vehicle.dbc and the "
+                "signals) or none (images only, height unknown); the default sim: is only for "
+                "a sim: camera");
+  }
   c->gating.require_vehicle = c->vehicle.source != VehicleConfig::Source::kNone;
   {
     Map m = top.sub("gating");

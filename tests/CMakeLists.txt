@@ -53,6 +53,18 @@ add_test(NAME daemon.VcalibdWithoutCameraSourceIsAConfigError
                  sh $<TARGET_FILE:vcalibd> ${CMAKE_CURRENT_BINARY_DIR}/no_camera_source.yaml)
 set_tests_properties(daemon.VcalibdWithoutCameraSourceIsAConfigError PROPERTIES LABELS daemon)
 
+# A v4l2: camera with the simulator's vehicle bus (sim:, also the default without vehicle:) would
+# reject every pair as vehicle_data_stale: exit 78 naming vehicle.source.
+add_test(NAME daemon.VcalibdV4l2WithSimVehicleIsAConfigError
+         COMMAND sh -c "printf 'camera: {name: front, source: \"v4l2:/dev/video0\"}\\nintrinsics: cam.yaml\\nmounting: {height_m: 1.5}\\n' > \"$2\"; \
+                        \"$1\" --config \"$2\" --check-config 2> \"$2.err\"; rc=$?; cat \"$2.err\"; \
+                        [ $rc -eq 78 ] && grep -q 'vehicle.source: required for a v4l2: camera' \"$2.err\" || exit 1; \
+                        printf 'vehicle: {source: sim}\\n' >> \"$2\"; \
+                        \"$1\" --config \"$2\" --check-config 2> \"$2.err\"; rc=$?; cat \"$2.err\"; \
+                        [ $rc -eq 78 ] && grep -q 'vehicle.source: sim:' \"$2.err\""
+                 sh $<TARGET_FILE:vcalibd> ${CMAKE_CURRENT_BINARY_DIR}/v4l2_sim_vehicle.yaml)
+set_tests_properties(daemon.VcalibdV4l2WithSimVehicleIsAConfigError PROPERTIES LABELS daemon)
+
 # The VM test's frame player (tests/hil/run.sh copies it into the guest with vcalibd).
 add_executable(vcalib-hil-play-frames ${CMAKE_CURRENT_SOURCE_DIR}/hil/play_frames.cpp)
 set_target_properties(vcalib-hil-play-frames PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

@@ -296,6 +296,39 @@ TEST(Config, CameraAndMountingErrors) {
   }
 }
 
+// GIVEN a v4l2: camera whose configuration has no vehicle: section, one with a vehicle: section
+//   without source, and one with vehicle.source sim: (the simulator's bus)
+// WHEN parsed (for vcalibd and for a replay of a recording alike)
+// THEN each is an error naming vehicle.source, at the key where there is one; can: and none are
+//   accepted, and a sim: camera keeps the sim: default
+TEST(Config, V4l2CameraNeedsARealVehicleSource) {
+  const std::string v4l2 =
+      "camera: {name: f, source: \"v4l2:/dev/video0\"}\nintrinsics: cam.yaml\n"
+      "mounting: {height_m: 1.3}\n";
+  for (const RecordingSupplies& supplies : {RecordingSupplies{}, RecordingSupplies{true, true}}) {
+    DaemonConfig c;
+    std::string why;
+    EXPECT_FALSE(parseConfig(v4l2, "t.yaml", "/base", &c, &why, supplies));
+    EXPECT_NE(why.find("t.yaml: vehicle.source: required for a v4l2: camera"), std::string::npos)
+        << why;
+    EXPECT_FALSE(parseConfig(v4l2 + "vehicle: {time_offset_ms: 5}\n", "t.yaml", "/base", &c, &why,
+                             supplies));
+    EXPECT_NE(why.find("t.yaml:4:10: vehicle.source: required for a v4l2: camera"),
+              std::string::npos)
+        << why;
+    EXPECT_FALSE(
+        parseConfig(v4l2 + "vehicle: {source: \"sim:\"}\n", "t.yaml", "/base", &c, &why, supplies));
+    EXPECT_NE(why.find("t.yaml:4:19: vehicle.source: sim: (the simulator's CAN bus) cannot serve"),
+              std::string::npos)
+        << why;
+  }
+  EXPECT_EQ(parse(v4l2 + "vehicle: {source: none}\n").vehicle.source, VehicleConfig::Source::kNone);
+  EXPECT_EQ(parse(v4l2 + "vehicle: {source: \"can:can0\", dbc: car.dbc, speed_signals: S.SPEED}\n")
+                .vehicle.source,
+            VehicleConfig::Source::kCan);
+  EXPECT_EQ(parse(kMinimal).vehicle.source, VehicleConfig::Source::kSim);
+}
+
 TEST(Config, NoVehicleDisablesTheVehicleGates) {
   const DaemonConfig c = parse(std::string(kMinimal) + "vehicle: {source: none}\n");
   EXPECT_EQ(c.vehicle.source, VehicleConfig::Source::kNone);
