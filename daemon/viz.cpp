@@ -234,7 +234,8 @@ cv::Mat drawPairViz(const Frame& cur, const PairDiagnostics& diag, const Calibra
       const size_t nf = std::min(diag.flow_prev_px.size(), diag.flow_cur_px.size());
       const size_t nr = std::min(diag.road_prev_px.size(), diag.road_cur_px.size());
       std::vector<std::vector<TextSegment>> lines;
-      lines.push_back({{stringPrintf("t %.3f s  %s  progress %.0f%%", cur.t_ns * 1e-9,
+      lines.push_back({{stringPrintf("t %.3f s  %s  progress %.0f%%",
+                                     static_cast<double>(cur.t_ns - opt.t_origin_ns) * 1e-9,
                                      toString(cal.status), cal.progress_pct),
                         white}});
       lines.push_back({{stringPrintf("yaw %+.2f  pitch %+.2f  roll %+.2f deg", cal.mount.yaw_deg,
@@ -479,8 +480,14 @@ cv::Mat drawConvergencePlot(const std::vector<TimelineEntry>& timeline,
         Series{"pitch (deg)", cv::Scalar(0, 140, 0), {}, {}, {}, 0.2},
         Series{"roll (deg)", cv::Scalar(30, 30, 200), {}, {}, {}, 0.2},
         Series{"height (m)", cv::Scalar(140, 0, 140), {}, {}, {}, 0.05}};
+    // Seconds from the start: the recording's clock may be epoch time (KITTI), whose ticks
+    // would read 1317042145.
+    double origin = opt.t_origin_s.value_or(NAN);
+    for (const TimelineEntry& e : timeline)
+      if (!std::isfinite(origin) && std::isfinite(e.t_s)) origin = e.t_s;
+    if (!std::isfinite(origin)) origin = 0.0;
     for (const TimelineEntry& e : timeline) {
-      t.push_back(e.t_s);
+      t.push_back(e.t_s - origin);
       const double angles[3] = {e.mount.yaw_deg, e.mount.pitch_deg, e.mount.roll_deg};
       for (int k = 0; k < 3; ++k) {
         series[k].value.push_back(angles[k]);
@@ -559,8 +566,8 @@ cv::Mat drawConvergencePlot(const std::vector<TimelineEntry>& timeline,
       cv::putText(img, l, {x - ts.width / 2, strip.rect.y + strip_h + 6 + ts.height}, font, 0.45,
                   text, 1, cv::LINE_AA);
     }
-    cv::putText(img, "time (s)", {left + panel_w / 2 - 30, opt.height_px - 12}, font, 0.5, text, 1,
-                cv::LINE_AA);
+    cv::putText(img, "time from the start (s)", {left + panel_w / 2 - 90, opt.height_px - 12}, font,
+                0.5, text, 1, cv::LINE_AA);
   } catch (const cv::Exception&) {
     // Drawing must never take the daemon down; return what was drawn so far.
   }

@@ -2,6 +2,7 @@
 // plots.
 #pragma once
 
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -35,6 +36,7 @@ struct PairVizOptions {
   double lane_range_m = 150.0;    ///< lines drawn for VCS x in [-range, range]
   double assumed_height_m = 1.2;  ///< used for the lane lines while the height is unknown
   bool draw_text = true;          ///< the status text box
+  int64_t t_origin_ns = 0;        ///< the text box shows the frame time minus this (the start)
 
   bool isValid(std::string* why) const;
 };
@@ -53,12 +55,16 @@ struct ConvergencePlotOptions {
   int height_px = 900;
   std::string title = "vcalib convergence";
   std::optional<Mounting> reference;  ///< nominal or true mounting, drawn dashed when set
+  /// Time axis origin on the timeline's clock, s: the axis shows seconds from it (replay: the
+  /// recording's first frame). Empty: the first timeline entry.
+  std::optional<double> t_origin_s;
 
   bool isValid(std::string* why) const;
 };
 
-/// Yaw, pitch, roll (each with its +-spread band) and height against time, one panel each,
-/// with axes, ticks, labels, a legend and the status as a coloured strip. Never throws.
+/// Yaw, pitch, roll (each with its +-spread band) and height against time in seconds from the
+/// start (ConvergencePlotOptions::t_origin_s), one panel each, with axes, ticks, labels, a legend
+/// and the status as a coloured strip. Never throws.
 cv::Mat drawConvergencePlot(const std::vector<TimelineEntry>& timeline,
                             const ConvergencePlotOptions& options = {});
 

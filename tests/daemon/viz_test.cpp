@@ -267,6 +267,50 @@ TEST(DrawConvergencePlot, RisingYawRisesInThePicture) {
   EXPECT_GT(row_left / n_left, row_right / n_right + 50) << "larger yaw must be drawn higher";
 }
 
+// GIVEN a timeline on a recording clock of epoch seconds (KITTI raw: 1317042145 s), the same
+//   timeline starting at 0 s, and one starting at 2 s
+// WHEN plotted, the first with no origin and then with the recording's start 2 s before its
+//   first entry as the origin
+// THEN the pictures equal those of the 0 s and the 2 s timelines: the time axis shows seconds
+//   from the start, not epoch seconds
+TEST(DrawConvergencePlot, TimeAxisShowsSecondsFromTheStart) {
+  const std::vector<TimelineEntry> base = ramp(0.1, CalibrationStatus::kCalibrated);
+  std::vector<TimelineEntry> epoch = base, zero = base, two = base;
+  const double start = 1317042145.25 - 2.0;
+  for (TimelineEntry& e : epoch) e.t_s += 1317042145.25;
+  for (size_t i = 0; i < base.size(); ++i) {
+    zero[i].t_s = epoch[i].t_s - epoch[0].t_s;
+    two[i].t_s = epoch[i].t_s - start;
+  }
+  ConvergencePlotOptions from_zero;
+  from_zero.t_origin_s = 0.0;
+  const cv::Mat epoch_img = drawConvergencePlot(epoch);
+  EXPECT_EQ(cv::norm(epoch_img, drawConvergencePlot(zero), cv::NORM_INF), 0.0);
+  ConvergencePlotOptions from_start;
+  from_start.t_origin_s = start;
+  const cv::Mat two_img = drawConvergencePlot(two, from_zero);
+  EXPECT_EQ(cv::norm(drawConvergencePlot(epoch, from_start), two_img, cv::NORM_INF), 0.0);
+  EXPECT_GT(cv::norm(epoch_img, two_img, cv::NORM_INF), 0.0);  // the labels differ
+}
+
+// GIVEN a frame at an epoch time and the same frame 12.3 s after a zero start
+// WHEN drawn with the recording's start as t_origin_ns, and the other from 0
+// THEN the pictures are identical (the text box shows seconds from the start)
+TEST(DrawPairViz, TimeInTheTextBoxIsFromTheStart) {
+  const CameraModel cam = makeCamera();
+  const int64_t start_ns = 1'317'042'145'250'000'000;
+  Frame epoch = makeFrame(cam), zero = makeFrame(cam);
+  epoch.t_ns = start_ns + 12'300'000'000;
+  zero.t_ns = 12'300'000'000;
+  PairVizOptions from_start;
+  from_start.t_origin_ns = start_ns;
+  const Calibration cal = makeCalibration(5.0);
+  const cv::Mat a = drawPairViz(epoch, PairDiagnostics{}, cal, cam, from_start);
+  const cv::Mat b = drawPairViz(zero, PairDiagnostics{}, cal, cam);
+  EXPECT_EQ(cv::norm(a, b, cv::NORM_INF), 0.0);
+  EXPECT_GT(cv::norm(drawPairViz(epoch, PairDiagnostics{}, cal, cam), b, cv::NORM_INF), 0.0);
+}
+
 TEST(DrawConvergencePlot, EmptyAndDegenerateTimelinesDoNotThrow) {
   const cv::Mat empty = drawConvergencePlot({});
   EXPECT_EQ(empty.cols, ConvergencePlotOptions{}.width_px);
