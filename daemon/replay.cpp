@@ -1,6 +1,9 @@
 // Replay: the daemon's pipeline on a recorded or simulated drive, deterministically, fast.
+#include <signal.h>
 #include <unistd.h>
 
+#include <atomic>
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -108,6 +111,54 @@ class Progress {
   std::chrono::steady_clock::time_point last_{};
 };
 
+// SIGINT and SIGTERM during a replay: the loop stops at the next frame and writes the result
+// so far. The handlers are installed for the replay only (SA_RESETHAND: a second signal of the
+// same kind acts as without them).
+std::atomic<int> g_stop_signal{0};
+
+void onReplayStopSignal(int signo) {
+  g_stop_signal.store(signo);
+}
+
+class StopSignals {
+ public:
+  StopSignals() {
+    g_stop_signal.store(0);
+    struct sigaction sa {};
+    sa.sa_handler = onReplayStopSignal;
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = SA_RESETHAND;
+    sigaction(SIGINT, &sa, &old_int_);
+    sigaction(SIGTERM, &sa, &old_term_);
+  }
+  ~StopSignals() {
+    sigaction(SIGINT, &old_int_, nullptr);
+    sigaction(SIGTERM, &old_term_, nullptr);
+  }
+  StopSignals(const StopSignals&) = delete;
+  StopSignals& operator=(const StopSignals&) = delete;
+  /// The signal received (0: none).
+  static int received() { return g_stop_signal.load(); }
+
+ private:
+  struct sigaction old_int_ {};
+  struct sigaction old_term_ {};
+};
+
+// A recorded source's read error that loses one frame and goes on with the next (a missing or
+// undecodable image; a video frame of another size), as opposed to one that ends the input.
+bool isDroppedFrame(int rc) {
+  return rc == -ENOENT || rc == -EIO;
+}
+
+// The source's description of its last error, when it has one.
+std::string sourceError(const FrameSource* source) {
+  if (const auto* s = dynamic_cast<const recorded::ImageFolderSource*>(source))
+    return s->lastError();
+  if (const auto* s = dynamic_cast<const recorded::VideoFileSource*>(source)) return s->lastError();
+  return "";
+}
+
 // A KITTI odometry sequence or raw drive folder (the layouts openRecordedDrive detects).
 bool isKittiDrive(const std::string& dir) {
   namespace fs = std::filesystem;
@@ -124,17 +175,35 @@ bool isKittiDrive(const std::string& dir) {
 }
 
 bool replayImpl(const ReplayOptions& a, Failure* failure) {
+  const StopSignals signals;
   const int inputs = !a.frames_dir.empty() + !a.video.empty() + !a.kitti.empty();
   if (inputs > 1) FAIL_WITH(64, "give at most one of --frames, --video, --kitti");
   // A recording replaces camera.source; a KITTI drive or --intrinsics the intrinsics: key.
+  // An image folder in the simulator's drive layout brings its intrinsics.yaml.
+  std::string folder_intrinsics;
+  std::error_code ec;
+  if (!a.frames_dir.empty() &&
+      std::filesystem::is_regular_file(a.frames_dir + "/intrinsics.yaml", ec))
+    folder_intrinsics = a.frames_dir + "/intrinsics.yaml";
   RecordingSupplies supplies;
   supplies.frames = inputs == 1;
-  supplies.intrinsics = !a.kitti.empty() || !a.intrinsics.empty();
+  supplies.intrinsics = !a.kitti.empty() || !a.intrinsics.empty() || !folder_intrinsics.empty();
   DaemonConfig config;
   std::string why;
   if (!loadConfigFile(a.config, &config, &why, supplies)) FAIL_WITH(kExitConfig, why);
   if (!a.method.empty()) config.method = a.method;
   if (!a.intrinsics.empty()) config.intrinsics_path = a.intrinsics;
+  if (config.intrinsics_path.empty() && !folder_intrinsics.empty()) {
+    VCALIB_LOG_INFO(kLog, "intrinsics from %s", folder_intrinsics.c_str());
+    config.intrinsics_path = folder_intrinsics;
+  }
+  // A file's intrinsics, loaded before the frames so that their size is checked against them.
+  std::optional<CameraModel> file_camera;
+  if ((!a.frames_dir.empty() || !a.video.empty()) && !config.intrinsics_path.empty()) {
+    CameraModel c;
+    if (!loadCameraModel(config, &c, &why)) FAIL_WITH(kExitConfig, why);
+    file_camera = c;
+  }
 
   // Frames: a recording, or the configured simulator.
   std::unique_ptr<FrameSource> source;
@@ -166,12 +235,23 @@ bool replayImpl(const ReplayOptions& a, Failure* failure) {
   } else if (!a.frames_dir.empty()) {
     recorded::ImageFolderOptions o;
     o.fixed_fps = config.camera.fps;
+    if (file_camera) {
+      o.expected_width = file_camera->width;
+      o.expected_height = file_camera->height;
+    }
     auto s = std::make_unique<recorded::ImageFolderSource>(a.frames_dir, o);
-    if (s->open() != 0) FAIL_WITH(66, s->lastError());
+    if (s->open() != 0)
+      FAIL_WITH(66, s->lastError() + (file_camera ? " (intrinsics " + config.intrinsics_path + ")"
+                                                  : std::string()));
     source = std::move(s);
   } else if (!a.video.empty()) {
-    auto s = std::make_unique<recorded::VideoFileSource>(a.video);
-    if (s->open() != 0) FAIL_WITH(66, "cannot open video " + a.video);
+    recorded::VideoFileOptions o;
+    if (file_camera) {
+      o.expected_width = file_camera->width;
+      o.expected_height = file_camera->height;
+    }
+    auto s = std::make_unique<recorded::VideoFileSource>(a.video, o);
+    if (s->open() != 0) FAIL_WITH(66, "cannot open video " + a.video + ": " + s->lastError());
     source = std::move(s);
   } else if (config.camera.source == CameraConfig::Source::kSim) {
     sim = std::make_unique<SimDrive>(config.camera);
@@ -199,6 +279,8 @@ bool replayImpl(const ReplayOptions& a, Failure* failure) {
   CameraModel camera;
   if (kitti_camera)
     camera = *kitti_camera;
+  else if (file_camera)
+    camera = *file_camera;
   else if (!loadCameraModel(config, &camera, &why))
     FAIL_WITH(kExitConfig, why);
   std::unique_ptr<Pipeline> pipeline = makePipeline(config, camera, &why);
@@ -222,6 +304,9 @@ bool replayImpl(const ReplayOptions& a, Failure* failure) {
   size_t next_sample = 0;
   int64_t judged = 0;  // results so far: one per frame, in order, so the frame's index
   int viz_count = 0;
+  // Pictures show seconds from the recording's first frame (KITTI's clock is epoch time).
+  std::optional<int64_t> t_first_ns;
+  PairVizOptions pair_viz;
   const auto wall0 = std::chrono::steady_clock::now();
   // Publishes what the pipeline judged, on the recording's clock (the time of each judged frame).
   auto drain = [&] {
@@ -242,7 +327,7 @@ bool replayImpl(const ReplayOptions& a, Failure* failure) {
       if (!a.viz_dir.empty() && r->fed && (r->status_changed || viz_count % 30 == 0)) {
         char name[64];
         std::snprintf(name, sizeof name, "/pair_%06lld.png", static_cast<long long>(judged));
-        cv::imwrite(a.viz_dir + name, drawPairViz(frame, r->diag, cal, camera));
+        cv::imwrite(a.viz_dir + name, drawPairViz(frame, r->diag, cal, camera, pair_viz));
       }
       if (r->fed) ++viz_count;
       ++judged;
@@ -259,7 +344,22 @@ bool replayImpl(const ReplayOptions& a, Failure* failure) {
     drain();
   };
   int64_t prev_frame_t = 0;
+  RunOutcome outcome;
+  int stop_code = 0;
+  auto stop = [&](int code, const std::string& reason) {
+    stop_code = code;
+    outcome.complete = false;
+    outcome.stopped_reason = reason;
+  };
+  int64_t failed_in_a_row = 0;
+  constexpr int64_t kMaxFailedInARow = 1000;  // a source that only fails ends the replay
   for (int64_t i = 0;; ++i) {
+    if (const int signo = StopSignals::received()) {
+      stop(128 + signo, std::string("stopped by signal ") +
+                            (signo == SIGINT ? "SIGINT" : "SIGTERM") + " after " +
+                            std::to_string(i) + " frames");
+      break;
+    }
     Frame frame;
     if (sim) {
       if (i >= sim->frameCount()) break;
@@ -273,7 +373,25 @@ bool replayImpl(const ReplayOptions& a, Failure* failure) {
       const int rc = source->read(&frame, 1000);
       if (rc == -ENODATA) break;
       if (rc == -EAGAIN) continue;
-      if (rc != 0) FAIL_WITH(74, "frame " + std::to_string(i) + ": read failed");
+      if (rc != 0) {
+        const std::string err = sourceError(source.get());
+        const std::string what =
+            "frame " + std::to_string(i) + ": " + (err.empty() ? "read failed" : err);
+        if (a.strict || !isDroppedFrame(rc) || ++failed_in_a_row > kMaxFailedInARow) {
+          stop(74, what + (a.strict && isDroppedFrame(rc) ? " (--strict)" : ""));
+          VCALIB_LOG_ERROR(kLog, "%s: stopping; the result so far is marked incomplete",
+                           what.c_str());
+          break;
+        }
+        ++outcome.frames_dropped;
+        VCALIB_LOG_WARN(kLog, "%s: dropped (its pairs are frames_not_consecutive)", what.c_str());
+        continue;
+      }
+      failed_in_a_row = 0;
+    }
+    if (!t_first_ns) {
+      t_first_ns = frame.t_ns;
+      pair_viz.t_origin_ns = frame.t_ns;
     }
     for (; next_sample < vehicle.size() &&
            pipeline->frameClockNs(vehicle[next_sample].t_ns) <= frame.t_ns;
@@ -295,13 +413,20 @@ bool replayImpl(const ReplayOptions& a, Failure* failure) {
   timing.wall_s = wall_s;
   timing.frames_per_s = wall_s > 0 ? static_cast<double>(pipeline->counters().frames) / wall_s : 0;
   progress.update(pipeline->counters().frames, timing.frames_per_s, toString(cal.status), true);
-  if (!a.viz_dir.empty())
-    cv::imwrite(a.viz_dir + "/convergence.png", drawConvergencePlot(timeline));
+  if (!a.viz_dir.empty()) {
+    ConvergencePlotOptions plot;
+    if (t_first_ns) plot.t_origin_s = static_cast<double>(*t_first_ns) * 1e-9;
+    cv::imwrite(a.viz_dir + "/convergence.png", drawConvergencePlot(timeline, plot));
+  }
   if (lcm) lcm->close();
+  if (outcome.frames_dropped > 0)
+    VCALIB_LOG_WARN(kLog, "%lld frames dropped (missing or unreadable)",
+                    static_cast<long long>(outcome.frames_dropped));
 
-  const std::string text = resultJson(*pipeline, timeline, timing).dump(2) + "\n";
+  const std::string text = resultJson(*pipeline, timeline, timing, outcome).dump(2) + "\n";
   std::ofstream out(a.output, std::ios::binary);
   if (!(out << text) || !out.flush()) FAIL_WITH(73, "cannot write " + a.output);
+  if (stop_code != 0) FAIL_WITH(stop_code, outcome.stopped_reason);
   return true;
 }
 

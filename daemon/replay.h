@@ -19,6 +19,7 @@ struct ReplayOptions {
   std::string viz_dir;     ///< pictures (pair overlays every 30 fed pairs, convergence plot)
   std::string method;      ///< overrides estimator.method when not empty
   bool progress = true;    ///< progress bar on a terminal (stderr)
+  bool strict = false;     ///< stop at the first frame that cannot be read (else: dropped)
 };
 
 /// Runs the replay with the recording's clock: vehicle samples up to each frame's time are fed
@@ -26,8 +27,13 @@ struct ReplayOptions {
 /// recording (KITTI) or `intrinsics` gives them; timeline entries at output.publish_rate_hz of that
 /// clock and on every status change. A KITTI drive (--kitti) gives its intrinsics (unless the
 /// configuration names a file) and its vehicle motion (poses.txt or oxts/, unless --motion-csv or
-/// --can-log is given); its frame times are times.txt / timestamps.txt, or 10 Hz. 0, or an exit
-/// code (78 configuration, 64 usage, 65/66 input, 73/74 output) with *why.
+/// --can-log is given); its frame times are times.txt / timestamps.txt, or 10 Hz. A frame that
+/// is missing from the recording or cannot be decoded is dropped with a warning (its pairs are
+/// frames_not_consecutive) and counted (frames_dropped), unless `strict`. A run that stops once
+/// frames were read (a read error, `strict`, SIGINT or SIGTERM) still writes the result so far,
+/// with "complete": false and the "stopped_reason", and returns its exit code (74 read error,
+/// 128 + the signal). 0, or an exit code (78 configuration, 64 usage, 65/66 input, 73/74 output,
+/// 130/143 signal) with *why.
 int runReplay(const ReplayOptions& options, std::string* why);
 
 }  // namespace vcalib

@@ -46,7 +46,7 @@ TimelineEntry timelineEntry(const Calibration& c, double t_s) {
 }
 
 json resultJson(const Pipeline& p, const std::vector<TimelineEntry>& timeline,
-                const RunTiming& timing) {
+                const RunTiming& timing, const RunOutcome& outcome) {
   const Calibration& c = p.calibration();
   const PipelineCounters& n = p.counters();
   json j;
@@ -60,6 +60,9 @@ json resultJson(const Pipeline& p, const std::vector<TimelineEntry>& timeline,
   j["frame_pairs"] = n.frame_pairs;
   j["frame_pairs_used"] = n.frame_pairs_used;
   j["measurements"] = c.measurements;
+  j["frames_dropped"] = outcome.frames_dropped;
+  j["complete"] = outcome.complete;
+  j["stopped_reason"] = outcome.complete ? json(nullptr) : json(outcome.stopped_reason);
   j["spread_deg"] = vector3(c.spread_deg);
   j["height_spread_m"] = c.height_spread_m;
   j["gate_rejections"] = p.gateRejections();

@@ -23,6 +23,8 @@ void addReplayCommand(CLI::App& app) {
   sub->add_option("--output", args->output, "result JSON")->required();
   sub->add_option("--lcm-log", args->lcm_log, "write the published LCM messages to this log");
   sub->add_option("--viz", args->viz_dir, "write pictures into this folder");
+  sub->add_flag("--strict", args->strict,
+                "stop at the first frame that cannot be read (default: drop it and go on)");
   sub->add_option("--method", args->method, "estimator: vcalib or opencv-baseline")
       ->check(CLI::IsMember({"vcalib", "opencv-baseline"}));
   sub->callback([args] {

@@ -242,23 +242,16 @@ std::string fmt(const char* f, double a) {
   return buf;
 }
 
-// GIVEN a 4 s simulated drive written in the KITTI raw layout (image_00/data PNGs with
-//   timestamps.txt in KITTI date-time, oxts/data with vf and wu from the simulator's true motion,
-//   calib_cam_to_cam.txt in the date folder with the simulator's intrinsics as K_00/D_00)
-// WHEN it is replayed with --kitti and a configuration without intrinsics or vehicle data
-// THEN intrinsics and motion come from the drive and the result matches the simulator's truth
-TEST(ReplayKitti, SyntheticRawDriveMatchesTruth) {
-  const std::string root = test::scratchDir();
-  std::ofstream(root + "/cam.yaml") << R"(
+// A 4 s simulated drive written in the KITTI raw layout under root (see below); returns the drive
+// folder. The simulator (for its truth) is constructed from root/cam.yaml.
+const char kSyntheticConfig[] = R"(
 camera: {name: t, source: "sim:front", width: 320, height: 240, fps: 30, sim: {duration_s: 4}}
 mounting: {yaw_deg: 1.0, pitch_deg: 3.5, roll_deg: -0.5, height_m: 1.3}
 vehicle: {source: none}
 output: {lcm_url: "memq://", publish_rate_hz: 4}
 )";
-  DaemonConfig config;
-  std::string why;
-  ASSERT_TRUE(loadConfigFile(root + "/cam.yaml", &config, &why)) << why;
-  SimDrive drive(config.camera);
+
+std::string writeSyntheticRawDrive(const std::string& root, const SimDrive& drive) {
   const CameraModel& cam = drive.camera();
   const std::string date = root + "/2011_09_26";
   const std::string dir = date + "/2011_09_26_drive_0001_sync";
@@ -269,7 +262,7 @@ output: {lcm_url: "memq://", publish_rate_hz: 4}
     const Frame f = drive.render(i);
     char name[64];
     std::snprintf(name, sizeof name, "/image_00/data/%010lld.png", static_cast<long long>(i));
-    ASSERT_TRUE(cv::imwrite(dir + name, f.gray));
+    EXPECT_TRUE(cv::imwrite(dir + name, f.gray));
     const double t_s = 25.0 + static_cast<double>(f.t_ns) * 1e-9;  // 13:02:25 + frame time
     const std::string stamp = "2011-09-26 13:02:" + fmt("%012.9f", t_s) + "\n";
     ts << stamp;
@@ -283,19 +276,31 @@ output: {lcm_url: "memq://", publish_rate_hz: 4}
     std::snprintf(name, sizeof name, "/oxts/data/%010lld.txt", static_cast<long long>(i));
     std::ofstream(dir + name) << line << "\n";
   }
-  ts.close();
-  ots.close();
-  {
-    std::ofstream c(date + "/calib_cam_to_cam.txt");
-    c << "calib_time: 09-Jan-2012 13:57:47\n";
-    c << "S_00: " << cam.width << " " << cam.height << "\n";
-    c << "K_00: " << fmt("%.9e", cam.fx) << " 0 " << fmt("%.9e", cam.cx) << " 0 "
-      << fmt("%.9e", cam.fy) << " " << fmt("%.9e", cam.cy) << " 0 0 1\n";
-    c << "D_00: " << fmt("%.9e", cam.k1) << " " << fmt("%.9e", cam.k2) << " " << fmt("%.9e", cam.p1)
-      << " " << fmt("%.9e", cam.p2) << " " << fmt("%.9e", cam.k3) << "\n";
-    c << "S_rect_00: 1.000000e+01 1.000000e+01\n";  // another size: must not be chosen
-    c << "P_rect_00: 1 0 5 0 0 1 5 0 0 0 1 0\n";
-  }
+  std::ofstream c(date + "/calib_cam_to_cam.txt");
+  c << "calib_time: 09-Jan-2012 13:57:47\n";
+  c << "S_00: " << cam.width << " " << cam.height << "\n";
+  c << "K_00: " << fmt("%.9e", cam.fx) << " 0 " << fmt("%.9e", cam.cx) << " 0 "
+    << fmt("%.9e", cam.fy) << " " << fmt("%.9e", cam.cy) << " 0 0 1\n";
+  c << "D_00: " << fmt("%.9e", cam.k1) << " " << fmt("%.9e", cam.k2) << " " << fmt("%.9e", cam.p1)
+    << " " << fmt("%.9e", cam.p2) << " " << fmt("%.9e", cam.k3) << "\n";
+  c << "S_rect_00: 1.000000e+01 1.000000e+01\n";  // another size: must not be chosen
+  c << "P_rect_00: 1 0 5 0 0 1 5 0 0 0 1 0\n";
+  return dir;
+}
+
+// GIVEN a 4 s simulated drive written in the KITTI raw layout (image_00/data PNGs with
+//   timestamps.txt in KITTI date-time, oxts/data with vf and wu from the simulator's true motion,
+//   calib_cam_to_cam.txt in the date folder with the simulator's intrinsics as K_00/D_00)
+// WHEN it is replayed with --kitti and a configuration without intrinsics or vehicle data
+// THEN intrinsics and motion come from the drive and the result matches the simulator's truth
+TEST(ReplayKitti, SyntheticRawDriveMatchesTruth) {
+  const std::string root = test::scratchDir();
+  std::ofstream(root + "/cam.yaml") << kSyntheticConfig;
+  DaemonConfig config;
+  std::string why;
+  ASSERT_TRUE(loadConfigFile(root + "/cam.yaml", &config, &why)) << why;
+  SimDrive drive(config.camera);
+  const std::string dir = writeSyntheticRawDrive(root, drive);
 
   ReplayOptions o;
   o.config = root + "/cam.yaml";
@@ -316,6 +321,81 @@ output: {lcm_url: "memq://", publish_rate_hz: 4}
   const double t_last =
       1317042145.0 + static_cast<double>(drive.render(drive.frameCount() - 1).t_ns) * 1e-9;
   EXPECT_NEAR(r["timeline"].back()["t"].get<double>(), t_last, 1e-5);
+}
+
+// GIVEN the synthetic KITTI raw drive (120 frames, 120 timestamps) with image 40 removed (a
+//   dropped frame, as real recordings have) and image 80 truncated, and the minimal configuration
+// WHEN it is replayed with --kitti
+// THEN it completes: the two are dropped frames (frames_dropped 2, 118 frames), the two pairs
+//   across them are frames_not_consecutive, and the calibration still matches the truth; with
+//   --strict it stops at image 40 (exit 74) with the result so far marked incomplete
+TEST(ReplayKitti, MissingAndTruncatedImagesOfARawDriveAreDroppedFrames) {
+  const std::string root = test::scratchDir();
+  std::ofstream(root + "/cam.yaml") << kSyntheticConfig;
+  DaemonConfig config;
+  std::string why;
+  ASSERT_TRUE(loadConfigFile(root + "/cam.yaml", &config, &why)) << why;
+  SimDrive drive(config.camera);
+  const std::string dir = writeSyntheticRawDrive(root, drive);
+  std::filesystem::remove(dir + "/image_00/data/0000000040.png");
+  const std::string truncated = dir + "/image_00/data/0000000080.png";
+  std::filesystem::resize_file(truncated, std::filesystem::file_size(truncated) / 2);
+  std::ofstream(root + "/minimal.yaml")
+      << "camera: {name: front}\nmounting: {yaw_deg: 1.0, pitch_deg: 3.5, roll_deg: -0.5, "
+         "height_m: 1.3}\n";
+
+  ReplayOptions o;
+  o.config = root + "/minimal.yaml";
+  o.kitti = dir;
+  o.output = root + "/result.json";
+  o.progress = false;
+  ASSERT_EQ(runReplay(o, &why), 0) << why;
+  nlohmann::json r = readJson(o.output);
+  EXPECT_EQ(r["frames"].get<int64_t>(), drive.frameCount() - 2);
+  EXPECT_EQ(r["frames_dropped"].get<int64_t>(), 2);
+  EXPECT_EQ(r["complete"], true);
+  EXPECT_EQ(counter(r, "frames_not_consecutive"), 2) << r["gate_rejections"].dump();
+  const sim::FrameTruth truth = drive.simulator().truth(drive.frameCount() - 1);
+  EXPECT_LT(rotationAngleDeg(resultRotation(r), truth.R_VtoC), 0.3);
+
+  o.strict = true;
+  EXPECT_EQ(runReplay(o, &why), 74);
+  EXPECT_NE(why.find("0000000040.png: missing"), std::string::npos) << why;
+  r = readJson(o.output);
+  EXPECT_EQ(r["complete"], false);
+  EXPECT_EQ(r["frames"].get<int64_t>(), 40);
+  EXPECT_NE(r["stopped_reason"].get<std::string>().find("0000000040.png"), std::string::npos);
+}
+
+// GIVEN the real KITTI raw drive 0001 and odometry excerpt, and the minimal configuration the
+//   README gives (camera name and nominal mounting only)
+// WHEN each is replayed with --kitti
+// THEN each replays with the recording's camera and motion (no configuration error), every frame
+//   read and none dropped
+TEST(ReplayKitti, MinimalConfigurationReplaysEveryRealDrive) {
+  VCALIB_REQUIRE_SHARED_DATA();
+  const std::string dir = test::scratchDir();
+  std::ofstream(dir + "/cam.yaml") << "camera: {name: front}\nmounting: {yaw_deg: 0, pitch_deg: 1, "
+                                      "roll_deg: 0, height_m: 1.65}\n";
+  const std::string data = test::sharedDataDir();
+  const std::pair<std::string, int64_t> drives[] = {
+      {data + "/kitti_raw/2011_09_26/2011_09_26_drive_0001_sync", 108},
+      {data + "/kitti_odometry_turn", 51}};
+  for (const auto& [kitti, frames] : drives) {
+    SCOPED_TRACE(kitti);
+    ReplayOptions o;
+    o.config = dir + "/cam.yaml";
+    o.kitti = kitti;
+    o.output = dir + "/result.json";
+    o.progress = false;
+    std::string why;
+    ASSERT_EQ(runReplay(o, &why), 0) << why;
+    const nlohmann::json r = readJson(o.output);
+    EXPECT_EQ(r["frames"].get<int64_t>(), frames);
+    EXPECT_EQ(r["frames_dropped"].get<int64_t>(), 0);
+    EXPECT_EQ(r["complete"], true);
+    expectOneVerdictPerPair(r);
+  }
 }
 
 }  // namespace

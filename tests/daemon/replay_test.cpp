@@ -1,9 +1,16 @@
 // Replay on a simulator drive written to disk: result vs the truth, and determinism.
 #include "daemon/replay.h"
 
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <thread>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -193,6 +200,196 @@ TEST(Replay, ConfigurationErrorIsExitCode78) {
   o.frames_dir = dir;
   EXPECT_EQ(runReplay(o, &why), kExitConfig);
   EXPECT_NE(why.find("intrinsics: required"), std::string::npos) << why;
+}
+
+// A 4 s simulated drive (120 frames, 30 fps) written as the simulator's drive layout: DIR/frames/
+// %06d.png (no timestamps: the configuration's 30 fps), DIR/motion.csv, DIR/intrinsics.yaml.
+struct DiskDrive {
+  std::string dir;
+  int64_t frames = 0;
+};
+DiskDrive writeDiskDrive() {
+  DiskDrive d;
+  d.dir = test::scratchDir();
+  std::ofstream(d.dir + "/cam.yaml") << kConfig;
+  DaemonConfig config;
+  std::string why;
+  EXPECT_TRUE(loadConfigFile(d.dir + "/cam.yaml", &config, &why)) << why;
+  SimDrive drive(config.camera);
+  std::filesystem::create_directories(d.dir + "/frames");
+  for (int64_t i = 0; i < drive.frameCount(); ++i) {
+    char name[40];
+    std::snprintf(name, sizeof name, "/frames/%06lld.png", static_cast<long long>(i));
+    EXPECT_TRUE(cv::imwrite(d.dir + name, drive.render(i).gray));
+  }
+  std::ofstream csv(d.dir + "/motion.csv");
+  csv << "t_ns,speed_m_s,yaw_rate_rad_s\n";
+  for (const VehicleSample& s : drive.simulator().vehicleSamples(-1'000'000'000, 5'000'000'000))
+    csv << s.t_ns << "," << s.speed_m_s << "," << s.yaw_rate_rad_s << "\n";
+  EXPECT_TRUE(recorded::saveIntrinsicsOpenCv(d.dir + "/intrinsics.yaml", drive.camera(), &why))
+      << why;
+  std::ofstream(d.dir + "/minimal.yaml") << kMinimalConfig;
+  d.frames = drive.frameCount();
+  return d;
+}
+
+void truncateFile(const std::string& path) {
+  std::filesystem::resize_file(path, std::filesystem::file_size(path) / 2);
+}
+
+int64_t gateCount(const nlohmann::json& r, const char* reason) {
+  const auto& g = r["gate_rejections"];
+  return g.contains(reason) ? g[reason].get<int64_t>() : 0;
+}
+
+// GIVEN a 120-frame --frames folder whose frame 30 is missing and frame 50 a truncated PNG
+// WHEN replayed with the minimal configuration (camera name and mounting; the folder's
+//   intrinsics.yaml)
+// THEN the replay completes (exit 0): both are dropped frames, counted in frames_dropped, the
+//   two pairs across them are frames_not_consecutive, and the result is marked complete
+TEST(Replay, MissingAndTruncatedFramesAreDroppedFrames) {
+  const DiskDrive d = writeDiskDrive();
+  std::filesystem::remove(d.dir + "/frames/000030.png");
+  truncateFile(d.dir + "/frames/000050.png");
+  ReplayOptions o;
+  o.config = d.dir + "/minimal.yaml";
+  o.frames_dir = d.dir;
+  o.motion_csv = d.dir + "/motion.csv";
+  o.output = d.dir + "/result.json";
+  o.progress = false;
+  std::string why;
+  ASSERT_EQ(runReplay(o, &why), 0) << why;
+  const nlohmann::json r = readJson(o.output);
+  EXPECT_EQ(r["frames"].get<int64_t>(), d.frames - 2);
+  EXPECT_EQ(r["frames_dropped"].get<int64_t>(), 2);
+  EXPECT_EQ(r["complete"], true);
+  EXPECT_TRUE(r["stopped_reason"].is_null());
+  EXPECT_EQ(gateCount(r, "frames_not_consecutive"), 2) << r["gate_rejections"].dump();
+  EXPECT_GT(r["frame_pairs_used"].get<int64_t>(), d.frames / 2);
+}
+
+// GIVEN the same folder with only frame 50 truncated
+// WHEN replayed with --strict, and without it into a result path that cannot be written
+// THEN --strict stops at frame 50 with exit 74 and still writes the result so far: frames 0..49,
+//   "complete": false and the stopped_reason naming the file
+TEST(Replay, StrictStopsAtTheFirstBadFrameAndWritesTheResultSoFar) {
+  const DiskDrive d = writeDiskDrive();
+  truncateFile(d.dir + "/frames/000050.png");
+  ReplayOptions o;
+  o.config = d.dir + "/minimal.yaml";
+  o.frames_dir = d.dir;
+  o.motion_csv = d.dir + "/motion.csv";
+  o.output = d.dir + "/result.json";
+  o.progress = false;
+  o.strict = true;
+  std::string why;
+  ASSERT_EQ(runReplay(o, &why), 74) << why;
+  EXPECT_NE(why.find("000050.png: cannot decode image"), std::string::npos) << why;
+  ASSERT_TRUE(std::filesystem::exists(o.output));
+  const nlohmann::json r = readJson(o.output);
+  EXPECT_EQ(r["complete"], false);
+  ASSERT_TRUE(r["stopped_reason"].is_string());
+  EXPECT_NE(r["stopped_reason"].get<std::string>().find("frame 50: "), std::string::npos);
+  EXPECT_NE(r["stopped_reason"].get<std::string>().find("000050.png"), std::string::npos);
+  EXPECT_EQ(r["frames"].get<int64_t>(), 50);
+  EXPECT_EQ(r["frames_dropped"].get<int64_t>(), 0);
+  EXPECT_GT(r["frame_pairs_used"].get<int64_t>(), 0);
+}
+
+// GIVEN a long simulated replay run by the vcalib executable
+// WHEN it receives SIGTERM
+// THEN it exits 143 (128 + SIGTERM) and writes the result so far, marked incomplete by the signal
+TEST(Replay, SignalStopsTheReplayAndWritesTheResultSoFar) {
+  const std::string vcalib = std::string(VCALIB_BINARY_DIR) + "/bin/vcalib";
+  ASSERT_TRUE(std::filesystem::exists(vcalib)) << vcalib;
+  const std::string dir = test::scratchDir();
+  std::ofstream(dir + "/long.yaml") << R"(
+camera: {name: t, source: "sim:front", width: 160, height: 120, fps: 30, sim: {duration_s: 3000}}
+mounting: {yaw_deg: 1.0, pitch_deg: 3.5, roll_deg: -0.5, height_m: 1.3}
+vehicle: {source: none}
+)";
+  const std::string config = dir + "/long.yaml", output = dir + "/r.json", viz = dir + "/viz";
+  std::vector<std::string> args = {vcalib,     "replay", "--config", config,
+                                   "--output", output,   "--viz",    viz};
+  std::vector<char*> argv;
+  for (std::string& s : args) argv.push_back(s.data());
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  ASSERT_EQ(posix_spawn(&pid, vcalib.c_str(), nullptr, nullptr, argv.data(), environ), 0);
+  // The viz folder is made once the handlers are in place, before the first frame.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (!std::filesystem::exists(viz) && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  ASSERT_EQ(kill(pid, SIGTERM), 0);
+  int status = 0;
+  pid_t done = 0;
+  while ((done = waitpid(pid, &status, WNOHANG)) == 0 &&
+         std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  if (done == 0) {
+    kill(pid, SIGKILL);
+    waitpid(pid, &status, 0);
+    FAIL() << "the replay did not stop on SIGTERM";
+  }
+  ASSERT_TRUE(WIFEXITED(status)) << status;
+  EXPECT_EQ(WEXITSTATUS(status), 128 + SIGTERM);
+  ASSERT_TRUE(std::filesystem::exists(output));
+  const nlohmann::json r = readJson(output);
+  EXPECT_EQ(r["complete"], false);
+  EXPECT_NE(r["stopped_reason"].get<std::string>().find("SIGTERM"), std::string::npos);
+  EXPECT_GT(r["frames"].get<int64_t>(), 0);
+  EXPECT_LT(r["frames"].get<int64_t>(), 3000 * 30);
+}
+
+// GIVEN the simulator's drive folder and the minimal configuration
+// WHEN replayed with --frames: with the folder's intrinsics.yaml, with --intrinsics naming a
+//   missing file, with intrinsics of another image size, and with no intrinsics anywhere
+// THEN the first works; the others fail naming the file (78), the size (66), the key (78)
+TEST(Replay, FramesWithTheMinimalConfigurationAndItsIntrinsics) {
+  const DiskDrive d = writeDiskDrive();
+  ReplayOptions o;
+  o.config = d.dir + "/minimal.yaml";
+  o.frames_dir = d.dir;
+  o.motion_csv = d.dir + "/motion.csv";
+  o.output = d.dir + "/result.json";
+  o.progress = false;
+  std::string why;
+  ASSERT_EQ(runReplay(o, &why), 0) << why;
+  EXPECT_GT(readJson(o.output)["measurements"].get<int64_t>(), 20);
+  o.intrinsics = d.dir + "/no-such-file.yaml";
+  EXPECT_EQ(runReplay(o, &why), kExitConfig);
+  EXPECT_NE(why.find("intrinsics: " + o.intrinsics), std::string::npos) << why;
+  CameraModel other;
+  ASSERT_TRUE(recorded::loadIntrinsics(d.dir + "/intrinsics.yaml", &other, &why)) << why;
+  other.width *= 2;
+  other.height *= 2;
+  o.intrinsics = d.dir + "/other.yaml";
+  ASSERT_TRUE(recorded::saveIntrinsicsOpenCv(o.intrinsics, other, &why)) << why;
+  EXPECT_EQ(runReplay(o, &why), 66);
+  EXPECT_NE(why.find("image is 320x240, expected 640x480"), std::string::npos) << why;
+  EXPECT_NE(why.find(o.intrinsics), std::string::npos) << why;
+  std::filesystem::remove(d.dir + "/intrinsics.yaml");
+  o.intrinsics.clear();
+  EXPECT_EQ(runReplay(o, &why), kExitConfig);
+  EXPECT_NE(why.find("intrinsics: required"), std::string::npos) << why;
+}
+
+// GIVEN a live configuration: a v4l2: camera without a vehicle: section
+// WHEN replayed THEN exit 78 naming vehicle.source (the simulator's bus is no default for it)
+TEST(Replay, V4l2CameraWithoutVehicleSourceIsAConfigurationError) {
+  const DiskDrive d = writeDiskDrive();
+  std::ofstream(d.dir + "/live.yaml")
+      << "camera: {name: t, source: \"v4l2:/dev/video0\"}\nintrinsics: intrinsics.yaml\n"
+      << "mounting: {height_m: 1.3}\n";
+  ReplayOptions o;
+  o.config = d.dir + "/live.yaml";
+  o.frames_dir = d.dir;
+  o.output = d.dir + "/result.json";
+  o.progress = false;
+  std::string why;
+  EXPECT_EQ(runReplay(o, &why), kExitConfig);
+  EXPECT_NE(why.find("vehicle.source: required for a v4l2: camera"), std::string::npos) << why;
 }
 
 }  // namespace

@@ -100,6 +100,26 @@ TEST(ResultJson, UnknownLeverArmAndTimeOffsetAreNull) {
   EXPECT_TRUE(j["timeline"][0]["pair_rate_deg_s"].is_null());
 }
 
+// GIVEN a run that ended normally, and one that stopped early after dropping frames
+// WHEN the result JSON is built THEN complete, stopped_reason (null when complete) and
+//   frames_dropped say so, next to every other key
+TEST(ResultJson, OutcomeSaysWhetherTheRunIsCompleteAndWhatItDropped) {
+  Pipeline p(std::make_unique<VisualRateCalibrator>(Calibration{}), options());
+  const nlohmann::json done = resultJson(p, {}, RunTiming{});
+  EXPECT_EQ(done["complete"], true);
+  EXPECT_TRUE(done["stopped_reason"].is_null());
+  EXPECT_EQ(done["frames_dropped"], 0);
+  RunOutcome stopped;
+  stopped.complete = false;
+  stopped.stopped_reason = "frame 50: x.png: cannot decode image";
+  stopped.frames_dropped = 3;
+  const nlohmann::json j = resultJson(p, {}, RunTiming{}, stopped);
+  EXPECT_EQ(j["complete"], false);
+  EXPECT_EQ(j["stopped_reason"], "frame 50: x.png: cannot decode image");
+  EXPECT_EQ(j["frames_dropped"], 3);
+  for (const auto& [key, value] : done.items()) EXPECT_TRUE(j.contains(key)) << key;
+}
+
 // GIVEN a calibration with an observed lever arm WHEN it is a timeline entry and the result
 // THEN the lever arm and its std are there in metres, the status named.
 TEST(ResultJson, ObservedLeverArmIsReported) {
