@@ -94,7 +94,8 @@ void resolutions(benchmark::internal::Benchmark* b) {
 }
 
 BENCHMARK_TEMPLATE(BM_FramePair, false)->Name("vcalib_pair")->Apply(resolutions);
-// The pure-translation pair model of paper 003 (no pair rotation): the cost of the rotation.
+// The pure-translation pair model of Miksch et al. 2010 (no pair rotation): the cost of the
+// rotation.
 BENCHMARK_TEMPLATE(BM_FramePair, false, false, false)
     ->Name("vcalib_pair_translation_only")
     ->Apply(resolutions);

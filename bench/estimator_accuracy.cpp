@@ -155,7 +155,7 @@ void run(const Case& c, bool with_baseline, const std::vector<std::string>& trac
       runners.push_back({vcalib::makeCalibrator(c.scenario.camera, nominal, o), {}, {}, {}, {}});
       names.push_back("vcalib" + (trackers.size() > 1 ? "-" + t : std::string()) +
                       (rois.size() > 1 ? "-" + roi : std::string()));
-      if (with_translation_only) {  // paper 003's pure-translation pair model, side by side
+      if (with_translation_only) {  // the pure-translation model (Miksch et al. 2010) beside it
         o.measurer.motion.estimate_rotation = false;
         runners.push_back({vcalib::makeCalibrator(c.scenario.camera, nominal, o), {}, {}, {}, {}});
         names.push_back(names.back() + "-transl");

@@ -1,7 +1,7 @@
 // Per-pair accuracy of the estimator on real KITTI frames against the KITTI poses: each pair is
 // derotated with the true relative rotation, then t_c and the height are compared with the truth.
 //
-// The measurer assumes straight driving (paper 003 Sec. III-A), and the KITTI sequence in
+// The measurer assumes straight driving (Miksch et al. 2010 Sec. III-A), and the KITTI sequence in
 // ../shared/data turns by ~98 deg, so the second frame of each pair is warped by K R_rel K^-1
 // (the true rotation between the two camera poses) into the orientation of the first. What
 // remains is the pure translation the method models, on real images: real texture, real road,

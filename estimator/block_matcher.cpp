@@ -1,4 +1,4 @@
-// Shi-Tomasi grid corners and 16 x 16 SAD block matching (paper 003 Sec. III-C's Harris + SAD).
+// Shi-Tomasi grid corners, 16 x 16 SAD block matching (Miksch et al. 2010 Sec. III-C: Harris, SAD).
 #include "estimator/block_matcher.h"
 
 #include <algorithm>

@@ -1,5 +1,6 @@
-// Paper 003's sparse matching for the epipolar stage: Shi-Tomasi corners spread over a grid and
-// 16 x 16 SAD block matching around a predicted position, sub-pixel, uniqueness and L-R checks.
+// Miksch et al.'s (2010) sparse matching for the epipolar stage: Shi-Tomasi corners spread over a
+// grid and 16 x 16 SAD block matching around a predicted position, sub-pixel, uniqueness and L-R
+// checks.
 #pragma once
 
 #include <cstdint>

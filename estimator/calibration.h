@@ -36,7 +36,7 @@ enum class ObservedStatus { kUnknown, kObserving, kKnown };
 /// "unknown", "observing", "known".
 const char* toString(ObservedStatus status);
 
-/// The camera's distance ahead of the rear axle (ARCHITECTURE.md "Lever arm"), seen in curves.
+/// The camera's distance ahead of the rear axle (docs/architecture.md "Lever arm"), in curves.
 struct LeverArmEstimate {
   ObservedStatus status = ObservedStatus::kUnknown;
   double x_m = 0.0;     ///< lever_arm_x_m (valid unless status is kUnknown)

@@ -1,4 +1,4 @@
-// Calibrator: frame pairs + vehicle motion in, filtered extrinsic calibration out (paper 003).
+// Calibrator: frame pairs + vehicle motion in, filtered calibration out (Miksch et al. 2010).
 #pragma once
 
 #include <limits>
@@ -30,7 +30,7 @@ struct CalibratorOptions {
   double drift_threshold_deg = 0.5;   ///< recent measurements vs estimate
   double drift_min_duration_s = 3.0;  ///< for at least this long
   MeasurerOptions measurer;           ///< per-pair stages
-  // Recursive filter (paper 003 Sec. IV, estimator/robust_filter.h).
+  // Recursive filter (Miksch et al. 2010 Sec. IV, estimator/robust_filter.h).
   double filter_accept_fraction = 0.5;  ///< share of measurements inside the window (paper: 50%)
   double filter_window_gain = 0.05;     ///< log-step of the window half width per measurement
   double filter_min_gain = 0.01;        ///< floor of the recursive-average gain (1/n before)
@@ -85,8 +85,8 @@ class PairCalibrator {
   virtual bool restore(const CalibratorState& state, std::string* why) = 0;
 };
 
-/// The vcalib method (paper 003, generalised to every mounting); nullptr when the camera, the
-/// nominal height or the options are invalid (check CalibratorOptions::isValid first).
+/// The vcalib method (Miksch et al. 2010, generalised to every mounting); nullptr when the camera,
+/// the nominal height or the options are invalid (check CalibratorOptions::isValid first).
 std::unique_ptr<PairCalibrator> makeCalibrator(const CameraModel& camera, const Mounting& nominal,
                                                const CalibratorOptions& options);
 /// Stock-OpenCV comparison estimator (benchmark baseline, not a product path); nullptr on invalid

@@ -1,4 +1,4 @@
-// PairMeasurer: one frame pair -> one rotation/height measurement (paper 003 Sec. III).
+// PairMeasurer: one frame pair -> one rotation/height measurement (Miksch et al. 2010 Sec. III).
 #pragma once
 
 #include <memory>

@@ -14,7 +14,7 @@ namespace vcalib {
 /// Tunables of estimatePairMotion (see docs/estimator.md, "Rotation-aware pairs").
 struct PairMotionOptions {
   TranslationOptions translation;  ///< 2-point RANSAC on derotated tracks, sign, conditioning
-  bool estimate_rotation = true;   ///< false: the pure-translation model of paper 003
+  bool estimate_rotation = true;   ///< false: the pure-translation model of Miksch et al. 2010
   int passes = 2;                  ///< derotate -> RANSAC -> joint refinement, repeated
   int refine_iterations = 6;       ///< Gauss-Newton steps per pass
   /// Prior on the rotation about the vehicle's up axis: the CAN yaw rate times the interval,
@@ -40,8 +40,8 @@ struct PairMotionResult {
   /// Exp(omega_c / 2): rays of the previous frame map to the mid frame by R_half, rays of the
   /// current frame by R_half^T; between the two derotated frames the motion is a translation.
   Eigen::Matrix3d R_half = Eigen::Matrix3d::Identity();
-  /// Unit motion direction in the mid frame (paper 003 eq. 15 sign), inliers and residuals of
-  /// the pure-translation fit of the derotated tracks.
+  /// Unit motion direction in the mid frame (Miksch et al. 2010 eq. 15 sign), inliers and residuals
+  /// of the pure-translation fit of the derotated tracks.
   TranslationResult translation;
 };
 

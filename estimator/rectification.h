@@ -1,5 +1,6 @@
-// Rectification (paper 003 eq. 16-17, 25) for every mounting: a virtual pinhole camera whose
-// x axis is the motion direction and whose optical axis looks at the road ROI, with cached maps.
+// Rectification (Miksch et al. 2010 eq. 16-17, 25) for every mounting: a virtual pinhole camera
+// whose x axis is the motion direction and whose optical axis looks at the road ROI, with cached
+// maps.
 #pragma once
 
 #include <optional>

@@ -1,4 +1,4 @@
-// Road features and their disparities in the rectified pair (paper 003 eq. 18-24):
+// Road features and their disparities in the rectified pair (Miksch et al. 2010 eq. 18-24):
 // horizontal-gradient features, NMS, 1-D SSD search around a predicted disparity, sub-pixel.
 #pragma once
 

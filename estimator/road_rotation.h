@@ -1,5 +1,6 @@
 // Extrinsic rotation R_e and theta = delta_s / h from road correspondences and t_c
-// (paper 003 eq. 26-40, as a line fit of disparity against row in the motion-aligned frame).
+// (Miksch et al. 2010 eq. 26-40, as a line fit of disparity against row in the motion-aligned
+// frame).
 #pragma once
 
 #include <cstdint>

@@ -1,4 +1,4 @@
-// Paper 003 Sec. IV windowed recursive filter (see robust_filter.h and docs/estimator.md).
+// Miksch et al. 2010 Sec. IV windowed recursive filter (see robust_filter.h and docs/estimator.md).
 #include "estimator/robust_filter.h"
 
 #include <algorithm>

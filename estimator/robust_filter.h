@@ -1,5 +1,5 @@
-// Paper 003 Sec. IV recursive filter: per component, an adaptive window around the estimate and a
-// recursive average of the measurements inside it.
+// Miksch et al. 2010 Sec. IV recursive filter: per component, an adaptive window around the
+// estimate and a recursive average of the measurements inside it.
 #pragma once
 
 #include <cstdint>
@@ -29,10 +29,10 @@ struct RobustFilterOptions {
 };
 
 /// Robust recursive filter of a fixed-size vector, each component filtered independently
-/// (paper 003 Sec. IV). The first bootstrap_count measurements initialise it: estimate = median,
-/// window half width = median absolute deviation (so about half of them are inside). After that,
-/// the window shrinks for a measurement component inside [estimate - window, estimate + window]
-/// and grows for one outside, with steps such that in steady state accept_fraction of the
+/// (Miksch et al. 2010 Sec. IV). The first bootstrap_count measurements initialise it: estimate =
+/// median, window half width = median absolute deviation (so about half of them are inside). After
+/// that, the window shrinks for a measurement component inside [estimate - window, estimate +
+/// window] and grows for one outside, with steps such that in steady state accept_fraction of the
 /// measurements fall inside (a stochastic-approximation quantile tracker of |z - estimate|).
 /// A component within average_window_scale x window is accepted: it updates the estimate by a
 /// recursive average (gain 1/n, floored at min_gain so a real change is followed); one beyond is

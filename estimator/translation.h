@@ -1,5 +1,6 @@
 // Motion direction t_c of a purely translating camera from normalised correspondences
-// (paper 003 eq. 15): 2-point RANSAC, Sampson (pixel) refinement, sign from positive depths.
+// (Miksch et al. 2010 eq. 15): 2-point RANSAC, Sampson (pixel) refinement, sign from positive
+// depths.
 #pragma once
 
 #include <cstdint>

@@ -108,7 +108,8 @@ struct PairTruth {
   Eigen::Vector3d t_B = Eigen::Vector3d::Zero();         ///< -R_WtoC_b (C_b - C_a), m
   double baseline_m = 0.0;                               ///< |C_b - C_a|
   /// Unit camera velocity at the pair's mid time, in the mid-time camera's coordinates, with
-  /// the t_c sign of paper 003 eq. 15 (t_c = -velocity direction: R_e [-1,0,0] going straight).
+  /// the t_c sign of Miksch et al. 2010 eq. 15 (t_c = -velocity direction: R_e [-1,0,0] going
+  /// straight).
   Eigen::Vector3d t_c_mid = Eigen::Vector3d::Zero();
   /// Body rotation rate over the pair (roll, pitch, yaw about VCS x, y, z; rad/s), from
   /// log(R_VtoW_a^T R_VtoW_b) / dt.

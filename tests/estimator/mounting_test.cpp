@@ -1,4 +1,4 @@
-// Tests of the mounting-angle convention against the worked examples of docs/architecture.md.
+// Tests of the mounting-angle convention against the worked examples of docs/conventions.md.
 #include "estimator/mounting.h"
 
 #include <gtest/gtest.h>

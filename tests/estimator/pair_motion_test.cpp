@@ -74,7 +74,7 @@ RotatedPair scene(std::mt19937_64& rng, const test::SyntheticMount& mnt, const E
 // WHEN the pair motion is estimated
 // THEN without a prior weight the rotation and the mid-frame motion direction are recovered to
 //   1e-6 deg; with the default priors (a zero-mean prior on pitch and roll) to 0.03 deg; the
-//   pure-translation model (paper 003) misses the direction by far more
+//   pure-translation model (Miksch et al. 2010) misses the direction by far more
 TEST(PairMotion, NoiseFreeRecoversRotationAndDirectionForEveryMounting) {
   std::mt19937_64 rng(11);
   for (const Case& c : kCases) {

@@ -1,4 +1,4 @@
-// Tests of the paper 003 Sec. IV windowed recursive filter on synthetic measurement streams.
+// Tests of the windowed recursive filter (Miksch et al. 2010 Sec. IV) on synthetic streams.
 #include "estimator/robust_filter.h"
 
 #include <cmath>

@@ -1,5 +1,5 @@
-// Real-car motion (sim "real"): the pure-translation pair model (paper 003) is biased by the body
-// rotation, the rotation-aware one is not; per pair and at the end of a drive.
+// Real-car motion (sim "real"): the pure-translation pair model (Miksch et al. 2010) is biased by
+// the body rotation, the rotation-aware one is not; per pair and at the end of a drive.
 #include <cmath>
 #include <cstdio>
 #include <vector>
@@ -30,7 +30,7 @@ double correlation(const std::vector<double>& a, const std::vector<double>& b) {
 }
 
 /// Measurer options that let curve pairs through (the daemon's gate is separate), with the pair
-/// rotation estimated (today's estimator) or not (paper 003's pure-translation model).
+/// rotation estimated (today's estimator) or not (Miksch et al.'s (2010) pure-translation model).
 MeasurerOptions curvesAllowed(bool pair_rotation) {
   MeasurerOptions o;
   o.max_yaw_rate_rad_s = 0.1;  // 5.7 deg/s: every pair of the "real" drive
@@ -70,13 +70,13 @@ PairErrors measurePairs(const test::RenderedDrive& d, bool pair_rotation) {
 
 // GIVEN 5 s of the "real" drive (320x240; body pitch/roll like KITTI's OXTS, curves, lever arm)
 // and 5 s of the calm front drive
-// WHEN the per-pair measurer measures t_c for every pair (curves allowed), with paper 003's
-// purely translating camera (eq. 15) and with the pair rotation estimated, and it is compared
-// with the true motion direction at the pair's mid time (sim::PairTruth::t_c_mid)
-// THEN the pure-translation model's horizontal error follows the yaw rate and its vertical error
-// the body pitch rate (the rotation between the frames is read as translation; measured
-// correlations 0.57 and -0.22: the yaw part dominates on the winding road), its RMS error
-// several times the calm drive's; the rotation-aware model's errors do not follow the rates
+// WHEN the per-pair measurer measures t_c for every pair (curves allowed), with Miksch et al.'s
+// (2010) purely translating camera (eq. 15) and with the pair rotation estimated, and it is
+// compared with the true motion direction at the pair's mid time (sim::PairTruth::t_c_mid) THEN the
+// pure-translation model's horizontal error follows the yaw rate and its vertical error the body
+// pitch rate (the rotation between the frames is read as translation; measured correlations 0.57
+// and -0.22: the yaw part dominates on the winding road), its RMS error several times the calm
+// drive's; the rotation-aware model's errors do not follow the rates
 // (|correlation| < 0.3) and its RMS error is below the pure-translation model's (measured 1.03
 // against 1.18 deg; what remains is noise that the filter averages, not a bias)
 TEST(RealMotionBias, PairTranslationErrorFollowsTheBodyRotationUnlessEstimated) {

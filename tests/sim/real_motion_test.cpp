@@ -194,8 +194,8 @@ double bilinear(const cv::Mat& g, const Eigen::Vector2d& p) {
          fy * ((1 - fx) * at(y + 1, x) + fx * at(y + 1, x + 1));
 }
 
-/// The road's centreline (the camera's path, ARCHITECTURE.md: the VCS origin) as y(x), from the
-/// truth positions of the drive from t0_s on.
+/// The road's centreline (the camera's path, docs/architecture.md: the VCS origin) as y(x), from
+/// the truth positions of the drive from t0_s on.
 struct Centreline {
   std::vector<double> x, y;
   Centreline(const DriveSimulator& sim, double t0_s) {
