@@ -291,6 +291,12 @@ bool replayImpl(const ReplayOptions& a, Failure* failure) {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   const Calibration& cal = pipeline->calibration();
   timeline.push_back(timelineEntry(cal, static_cast<double>(prev_frame_t) * 1e-9));
+  // The final state, as vcalibd publishes it when it stops: the log ends with the result.
+  if (lcm) {
+    const ExtrinsicsExtras extras = pipeline->extras();
+    lcm->publishExtrinsics(toExtrinsicsMessage(cal, extras));
+    lcm->publishExtrinsicsV2(toExtrinsicsV2Message(cal, extras));
+  }
   RunTiming timing;
   timing.wall_s = wall_s;
   timing.frames_per_s = wall_s > 0 ? static_cast<double>(pipeline->counters().frames) / wall_s : 0;
