@@ -17,6 +17,12 @@ BUILD_PKGS=(
   libgtest-dev libgmock-dev libbenchmark-dev
   clang clang-format libclang-rt-14-dev
   iproute2 can-utils
+  # The Python and Java LCM types (lcmtypes/CMakeLists.txt) and their tests: python3 runs the
+  # tests and examples/python; the JDK and lcm.jar build vcalib-lcmtypes.jar for lcm-spy. Measured
+  # 2026-12-17 on Debian 12: the JDK's ~120 MB download / ~278 MB installed where no JDK is
+  # installed yet, 0.2 MB where openjdk-17 already is (the project's machines); the rest of this
+  # list is ~1.9 GB installed. -DVCALIB_JAVA=OFF builds without them.
+  python3 default-jdk-headless liblcm-java
 )
 # Only for the hardware-in-the-loop VM test (tests/hil/).
 HIL_PKGS=(qemu-system-x86 busybox-static cpio kmod v4l-utils xz-utils python3 make gcc bc)
