@@ -63,3 +63,5 @@ if(VCALIB_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
 add_subdirectory(systemd)
+# Example of the generated Python types (docs/operations.md, "LCM"); tests/bindings runs it.
+install(FILES examples/python/decode_lcm_log.py DESTINATION ${CMAKE_INSTALL_DOCDIR}/examples/python)

@@ -57,6 +57,9 @@ set_tests_properties(daemon.VcalibdWithoutCameraSourceIsAConfigError PROPERTIES 
 add_executable(vcalib-hil-play-frames ${CMAKE_CURRENT_SOURCE_DIR}/hil/play_frames.cpp)
 set_target_properties(vcalib-hil-play-frames PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
+# The generated Python and Java LCM types and the Python example (tests/bindings/).
+add_subdirectory(bindings)
+
 if(VCALIB_FUZZ)
   add_subdirectory(fuzz)
 endif()
