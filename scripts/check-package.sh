@@ -25,7 +25,19 @@ expected=(
   usr/include/vcalib/lcmtypes/vcalib/extrinsics_t.hpp
   usr/include/vcalib/lcmtypes/vcalib/status_t.hpp
   usr/share/doc/vcalib/operations.md
+  usr/lib/python3/dist-packages/vcalib/__init__.py
+  usr/share/doc/vcalib/examples/python/decode_lcm_log.py
 )
+for f in "$here"/lcmtypes/*.lcm; do
+  expected+=("usr/lib/python3/dist-packages/vcalib/$(basename "${f%.lcm}").py")
+done
+# The jar, when this build made it (VCALIB_JAVA): name-version.jar and the unversioned link to it.
+jar_link=
+if [ -f "$build/java/vcalib-lcmtypes.jar" ]; then
+  version=$(sed -n 's/^CMAKE_PROJECT_VERSION:STATIC=//p' "$build/CMakeCache.txt")
+  expected+=("usr/share/java/vcalib-lcmtypes-$version.jar")
+  jar_link="usr/share/java/vcalib-lcmtypes.jar -> vcalib-lcmtypes-$version.jar"
+fi
 for e in "${examples[@]}"; do expected+=("usr/share/vcalib/examples/$e"); done
 
 tmp=$(mktemp -d)
@@ -38,6 +50,10 @@ DESTDIR="$tmp/root" cmake --install "$build" --prefix /usr >"$tmp/install.log" |
 for e in "${expected[@]}"; do
   grep -qxF "$e" "$tmp/installed.txt" || fail "cmake --install did not install $e"
 done
+if [ -n "$jar_link" ]; then
+  [ "$(readlink "$tmp/root/${jar_link%% -> *}")" = "${jar_link##* -> }" ] ||
+    fail "cmake --install did not install the link ${jar_link}"
+fi
 grep -q '^ExecStart=/usr/bin/vcalibd --config /etc/vcalib/%i.yaml$' \
   "$tmp/root/usr/lib/systemd/system/vcalibd@.service" || fail "installed unit: wrong ExecStart"
 
@@ -53,6 +69,9 @@ dpkg-deb -c "$deb" | tee "$tmp/deb.txt"
 for e in "${expected[@]}"; do
   grep -qE " \./$e\$" "$tmp/deb.txt" || fail "$deb does not contain /$e"
 done
+if [ -n "$jar_link" ]; then
+  grep -qF " ./$jar_link" "$tmp/deb.txt" || fail "$deb does not contain the link /$jar_link"
+fi
 dpkg-deb -I "$deb"
 for s in postinst prerm postrm; do
   dpkg-deb -I "$deb" "$s" >/dev/null 2>&1 || fail "$deb has no $s script"
