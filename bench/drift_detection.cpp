@@ -37,8 +37,12 @@ int main(int argc, char** argv) {
       seeds = std::max(1, std::atoi(argv[++i]));
     } else if (std::strcmp(argv[i], "--drift-window-s") == 0 && i + 1 < argc) {
       options.drift_window_s = std::atof(argv[++i]);
+    } else if (std::strcmp(argv[i], "--filter") == 0 && i + 1 < argc &&
+               vcalib::parseFilter(argv[i + 1], &options.filter)) {
+      ++i;
     } else {
-      std::fprintf(stderr, "usage: %s [--seeds N] [--drift-window-s S]\n", argv[0]);
+      std::fprintf(stderr, "usage: %s [--seeds N] [--drift-window-s S] [--filter iekf|paper003]\n",
+                   argv[0]);
       return 2;
     }
   }

@@ -325,6 +325,11 @@ int main(int argc, char** argv) {
       roi_ratio = std::atof(argv[++i]);
     } else if (!std::strcmp(argv[i], "--roll-gradient") && i + 1 < argc) {
       base.roll_gradient_deg_per_m_s2 = std::atof(argv[++i]);
+    } else if (!std::strcmp(argv[i], "--filter") && i + 1 < argc) {  // iekf or paper003
+      if (!vcalib::parseFilter(argv[++i], &base.filter)) {
+        std::fprintf(stderr, "--filter: iekf or paper003\n");
+        return 2;
+      }
     } else if (!std::strcmp(argv[i], "--seed") && i + 1 < argc) {
       seed = std::strtoull(argv[++i], nullptr, 10);
     } else if (!std::strcmp(argv[i], "--scenario") && i + 1 < argc) {
@@ -366,7 +371,7 @@ int main(int argc, char** argv) {
                    "front_640_real_step|curve_0..curve_5|curves] [--allow-curves] "
                    "[--no-baseline] [--with-translation-only] [--tracker klt|bm|both] "
                    "[--roi derived|fixed|both] [--roi-ratio R] [--roll-gradient G] [--bm-refine N] "
-                   "[--bm-wide-radius N]\n",
+                   "[--bm-wide-radius N] [--filter iekf|paper003]\n",
                    argv[0]);
       return 2;
     }

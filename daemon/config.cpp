@@ -454,6 +454,39 @@ void parseAll(Ctx* ctx, const YAML::Node& root, DaemonConfig* c) {
     check(ctx, m, "drift_min_samples", e.drift_min_samples >= 1, "must be >= 1");
     check(ctx, m, "drift_height_threshold_frac", e.drift_height_threshold_frac > 0.0,
           "must be > 0");
+    std::string filter = toString(e.filter);
+    m.string("filter", &filter);
+    check(ctx, m, "filter", parseFilter(filter, &e.filter),
+          "unknown filter \"" + filter + "\" (iekf, paper003)");
+    m.number("calibrated_bound_deg", &e.calibrated_bound_deg);
+    m.number("calibrated_height_bound_frac", &e.calibrated_height_bound_frac);
+    m.number("drift_cusum_threshold", &e.drift_cusum_threshold);
+    check(ctx, m, "calibrated_bound_deg", e.calibrated_bound_deg > 0.0, "must be > 0");
+    check(ctx, m, "calibrated_height_bound_frac", e.calibrated_height_bound_frac > 0.0,
+          "must be > 0");
+    check(ctx, m, "drift_cusum_threshold", e.drift_cusum_threshold > 0.0, "must be > 0");
+    {
+      Map im = m.sub("iekf");
+      IekfOptions& k = e.iekf;
+      im.number("track_sigma_px", &k.track_sigma_px);
+      im.number("road_sigma_px", &k.road_sigma_px);
+      im.number("rotation_random_walk_deg_per_sqrt_s", &k.rotation_random_walk_deg_per_sqrt_s);
+      im.number("height_random_walk_frac_per_sqrt_s", &k.height_random_walk_frac_per_sqrt_s);
+      im.number("body_min_sigma_deg", &k.body_min_sigma_deg);
+      im.number("body_min_height_sigma_frac", &k.body_min_height_sigma_frac);
+      im.number("body_time_constant_s", &k.body_time_constant_s);
+      im.number("initial_sigma_deg", &k.initial_sigma_deg);
+      im.number("initial_height_sigma_frac", &k.initial_height_sigma_frac);
+      im.number("feature_gate_sigma", &k.feature_gate_sigma);
+      im.number("pair_gate_probability", &k.pair_gate_probability);
+      std::string why;
+      if (ctx->ok() && !k.isValid(&why)) {
+        // isValid names the key first ("iekf.<key> ..."): point the error at it.
+        const std::string key = why.substr(5, why.find_first_of(" /,") - 5);
+        ctx->fail(im.get(key), im.key(key), why.substr(why.find(' ') + 1));
+      }
+      im.finish();
+    }
     m.finish();
   }
   {

@@ -22,6 +22,27 @@ json vector3(const Eigen::Vector3d& v) {
   return {v.x(), v.y(), v.z()};
 }
 
+json finiteOrNull(double v) {
+  return std::isfinite(v) ? json(v) : json(nullptr);
+}
+
+/// std_deg (yaw, pitch, roll), height_std_m and covariance (row-major 4x4 over yaw, pitch, roll
+/// in deg and height in m); null where the filter has no uncertainty.
+void addUncertainty(const Eigen::Vector3d& std_deg, double height_std_m,
+                    const Eigen::Matrix4d& covariance, json* j) {
+  (*j)["std_deg"] = std_deg.allFinite() ? vector3(std_deg) : json(nullptr);
+  (*j)["height_std_m"] = finiteOrNull(height_std_m);
+  if (!covariance.topLeftCorner<3, 3>().allFinite()) {
+    (*j)["covariance"] = nullptr;
+    return;
+  }
+  json rows = json::array();
+  for (int r = 0; r < 4; ++r)
+    rows.push_back({finiteOrNull(covariance(r, 0)), finiteOrNull(covariance(r, 1)),
+                    finiteOrNull(covariance(r, 2)), finiteOrNull(covariance(r, 3))});
+  (*j)["covariance"] = rows;
+}
+
 /// lever_arm_x_m and lever_arm_std_m (null while unknown), lever_arm_status.
 void addLeverArm(const LeverArmEstimate& a, json* j) {
   const bool known = a.status != ObservedStatus::kUnknown;
@@ -40,6 +61,9 @@ TimelineEntry timelineEntry(const Calibration& c, double t_s) {
   e.mount = c.mount;
   e.height_m = c.height_m;
   e.spread_deg = c.spread_deg;
+  e.std_deg = c.std_deg;
+  e.height_std_m = c.height_std_m;
+  e.covariance = c.covariance;
   e.lever_arm = c.lever_arm;
   if (c.pair_rotation.valid) e.pair_rate_deg_s = c.pair_rotation.rate_v_rad_s * (180.0 / M_PI);
   return e;
@@ -62,6 +86,7 @@ json resultJson(const Pipeline& p, const std::vector<TimelineEntry>& timeline,
   j["measurements"] = c.measurements;
   j["spread_deg"] = vector3(c.spread_deg);
   j["height_spread_m"] = c.height_spread_m;
+  addUncertainty(c.std_deg, c.height_std_m, c.covariance, &j);
   j["gate_rejections"] = p.gateRejections();
   j["estimator_rejections"] = c.rejections;
   j["drift_deg"] = optionalNumber(p.drift().driftDeg());
@@ -84,6 +109,7 @@ json resultJson(const Pipeline& p, const std::vector<TimelineEntry>& timeline,
                   {"mount_ypr_deg", {e.mount.yaw_deg, e.mount.pitch_deg, e.mount.roll_deg}},
                   {"height_m", optionalNumber(e.height_m)},
                   {"spread_deg", vector3(e.spread_deg)}};
+    addUncertainty(e.std_deg, e.height_std_m, e.covariance, &entry);
     addLeverArm(e.lever_arm, &entry);
     entry["pair_rate_deg_s"] = e.pair_rate_deg_s ? vector3(*e.pair_rate_deg_s) : json(nullptr);
     tl.push_back(entry);

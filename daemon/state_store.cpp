@@ -134,6 +134,12 @@ std::string encodeState(const PersistedState& s) {
                      {"measurements", c.measurements},
                      {"spread_deg", vec3(c.spread_deg)},
                      {"height_spread_m", c.height_spread_m}};
+  if (c.version >= 2) {  // the IEKF's: its name and covariance (row-major 4x4)
+    j["calibrator"]["filter"] = c.filter;
+    json cov = json::array();
+    for (int i = 0; i < 16; ++i) cov.push_back(c.covariance(i / 4, i % 4));
+    j["calibrator"]["covariance"] = cov;
+  }
   j["reference_R_VtoC"] = s.reference_R_VtoC ? mat3(*s.reference_R_VtoC) : json(nullptr);
   j["frames"] = s.frames;
   j["frame_pairs_used"] = s.frame_pairs_used;
@@ -182,6 +188,14 @@ bool decodeState(const std::string& text, PersistedState* out, std::string* why)
     cs.measurements = r.integer(*c, "measurements", p);
     cs.spread_deg = r.vector3(*c, "spread_deg", p);
     cs.height_spread_m = r.number(*c, "height_spread_m", p);
+    // Version 1 (no "filter") is the paper-003 filter's; version 2 names its filter and carries
+    // the covariance. The calibrator sets aside a state of a filter other than its own.
+    if (r.ok() && cs.version >= 2) {
+      cs.filter = r.string(*c, "filter", p);
+      double d[16] = {};
+      r.numbers(*c, "covariance", p, d, 16);
+      for (int i = 0; i < 16; ++i) cs.covariance(i / 4, i % 4) = d[i];
+    }
   }
   if (const json* ref = r.field(j, "reference_R_VtoC", "")) {
     if (!ref->is_null()) s.reference_R_VtoC = r.matrix3(j, "reference_R_VtoC", "");

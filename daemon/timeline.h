@@ -1,6 +1,7 @@
 // TimelineEntry: one published calibration update, as replay records it and plots draw it.
 #pragma once
 
+#include <cmath>
 #include <optional>
 
 #include <Eigen/Core>
@@ -18,7 +19,12 @@ struct TimelineEntry {
   MountingAngles mount;                                  ///< R_e as mounting angles
   std::optional<double> height_m;                        ///< camera height; empty when unknown
   Eigen::Vector3d spread_deg = Eigen::Vector3d::Zero();  ///< spread: yaw, pitch, roll, degrees
-  LeverArmEstimate lever_arm;                            ///< camera ahead of the rear axle
+  /// The estimate's 1-sigma (yaw, pitch, roll, deg), the height's (m) and the covariance of
+  /// (yaw, pitch, roll, height); NaN when the filter has none (Calibration::std_deg).
+  Eigen::Vector3d std_deg = Eigen::Vector3d::Constant(std::nan(""));
+  double height_std_m = std::nan("");
+  Eigen::Matrix4d covariance = Eigen::Matrix4d::Constant(std::nan(""));
+  LeverArmEstimate lever_arm;  ///< camera ahead of the rear axle
   /// The newest fed pair's visual body rates about VCS x, y, z (roll, pitch, yaw rate), deg/s;
   /// empty when that pair gave no rotation.
   std::optional<Eigen::Vector3d> pair_rate_deg_s;

@@ -1,6 +1,7 @@
 // The estimator's output: the current calibration, its status and its health counters.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <map>
 #include <optional>
@@ -57,6 +58,13 @@ struct Calibration {
   Eigen::Vector3d spread_deg =
       Eigen::Vector3d::Zero();  ///< accepted-measurement spread: yaw, pitch, roll
   double height_spread_m = 0.0;
+  /// 1-sigma uncertainty of the estimate (yaw, pitch, roll of `mount`, deg) and of the height
+  /// (m); NaN when the filter has none (the paper-003 filter) or before it starts.
+  Eigen::Vector3d std_deg = Eigen::Vector3d::Constant(std::nan(""));
+  double height_std_m = std::nan("");
+  /// Covariance of (yaw_deg, pitch_deg, roll_deg, height_m) of `mount` and `height_m`; NaN as
+  /// std_deg.
+  Eigen::Matrix4d covariance = Eigen::Matrix4d::Constant(std::nan(""));
   int64_t frame_pairs_fed = 0;                ///< frame pairs given to feed()
   int64_t measurements = 0;                   ///< measurements accepted by the filter
   std::map<std::string, int64_t> rejections;  ///< estimator rejection counters by reason

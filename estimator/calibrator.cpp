@@ -9,6 +9,21 @@ bool CalibratorOptions::isValid(std::string* why) const {
   return validateCalibratorTunables(*this, why) && measurer.isValid(why);
 }
 
+const char* toString(CalibratorOptions::Filter filter) {
+  return filter == CalibratorOptions::Filter::kIekf ? "iekf" : "paper003";
+}
+
+bool parseFilter(const std::string& name, CalibratorOptions::Filter* filter) {
+  if (name == "iekf") {
+    *filter = CalibratorOptions::Filter::kIekf;
+  } else if (name == "paper003") {
+    *filter = CalibratorOptions::Filter::kPaper003;
+  } else {
+    return false;
+  }
+  return true;
+}
+
 namespace {
 
 /// The vcalib method: one PairMeasurer measurement per frame pair, filtered by CalibratorCore.

@@ -10,6 +10,7 @@
 
 #include "estimator/calibration.h"
 #include "estimator/camera_model.h"
+#include "estimator/iekf_filter.h"
 #include "estimator/lever_arm.h"
 #include "estimator/mounting.h"
 #include "estimator/pair_measurer.h"
@@ -54,13 +55,33 @@ struct CalibratorOptions {
   /// the camera with it; each measurement's roll is corrected by -g a_lat with this configured
   /// roll gradient g (mounting.roll_gradient_deg_per_m_s2; 0: uncorrected).
   double roll_gradient_deg_per_m_s2 = 0.0;
+  /// The recursive filter (estimator.filter): the feature-level robust IEKF with a covariance
+  /// (estimator/iekf_filter.h), or paper 003's per-axis window filter (no uncertainty).
+  enum class Filter { kIekf, kPaper003 };
+  Filter filter = Filter::kPaper003;
+  IekfOptions iekf;  ///< estimator.iekf.*
+  /// IEKF: "calibrated" when the 95% bound of every rotation axis is at most this, deg ...
+  double calibrated_bound_deg = 0.2;
+  /// ... and the height's at most this fraction of the height (when the speed is known).
+  double calibrated_height_bound_frac = 0.02;
+  /// IEKF drift: a two-sided CUSUM per axis of the pairs' deviations from the estimate (in
+  /// sigmas of the filter's model, less half the drift threshold) decides at this value.
+  double drift_cusum_threshold = 12.0;
 
   bool isValid(std::string* why) const;
 };
 
+/// "iekf" / "paper003".
+const char* toString(CalibratorOptions::Filter filter);
+/// Inverse of toString; false on an unknown name.
+bool parseFilter(const std::string& name, CalibratorOptions::Filter* filter);
+
 /// Everything needed to resume after a restart (persisted by the daemon).
+/// Version 1: the paper-003 filter (windows and spreads). Version 2: the IEKF (filter "iekf",
+/// with the covariance); a state of the other filter is set aside, never read as this one's.
 struct CalibratorState {
   int version = 1;
+  std::string filter = "paper003";  ///< the filter that wrote it
   CalibrationStatus status = CalibrationStatus::kUncalibrated;
   Eigen::Vector3d rotvec_est = Eigen::Vector3d::Zero();     ///< estimate as correction to nominal
   Eigen::Vector3d rotvec_window = Eigen::Vector3d::Zero();  ///< filter window half widths (rad)
@@ -70,6 +91,8 @@ struct CalibratorState {
   int64_t measurements = 0;
   Eigen::Vector3d spread_deg = Eigen::Vector3d::Zero();
   double height_spread_m = 0.0;
+  /// IEKF (version 2): covariance of (rotvec_est (rad), height_est_m (m)).
+  Eigen::Matrix4d covariance = Eigen::Matrix4d::Zero();
 };
 
 /// Common interface of the vcalib estimator and the OpenCV baseline.

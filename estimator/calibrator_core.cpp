@@ -12,7 +12,8 @@ namespace vcalib {
 namespace {
 
 constexpr double kDeg = M_PI / 180.0;
-constexpr size_t kMaxRecent = 4096;  // memory bound of the drift buffer, whatever the frame rate
+constexpr size_t kMaxRecent = 4096;    // memory bound of the drift buffer, whatever the frame rate
+constexpr size_t kDeviationRing = 64;  // IEKF: latest deviations kept to restart after a drift
 
 bool fail(std::string* why, const std::string& text) {
   if (why) *why = text;
@@ -52,6 +53,26 @@ Eigen::Matrix3d correctBodyRoll(const Eigen::Matrix3d& R_VtoC,
   return R_VtoC * Eigen::AngleAxisd(phi, Eigen::Vector3d::UnitX()).toRotationMatrix();
 }
 
+// Covariance of (yaw, pitch, roll (deg), h (m)) of the published mounting from the filter's
+// covariance of (psi (rad), h), through the numeric Jacobian of the mounting angles.
+Eigen::Matrix4d mountCovariance(const Eigen::Matrix3d& R_nominal, double nominal_yaw_deg,
+                                const Eigen::Vector3d& psi, const Eigen::Matrix4d& P) {
+  auto angles = [&](const Eigen::Vector3d& p) {
+    const MountingAngles a =
+        mountingFromRotation(applyRotationCorrection(R_nominal, p, nominal_yaw_deg));
+    return Eigen::Vector3d(a.yaw_deg, a.pitch_deg, a.roll_deg);
+  };
+  Eigen::Matrix4d J = Eigen::Matrix4d::Zero();
+  constexpr double eps = 1e-6;
+  for (int k = 0; k < 3; ++k) {
+    Eigen::Vector3d d = Eigen::Vector3d::Zero();
+    d(k) = eps;
+    J.block<3, 1>(0, k) = (angles(psi + d) - angles(psi - d)) / (2.0 * eps);
+  }
+  J(3, 3) = 1.0;
+  return J * P * J.transpose();
+}
+
 }  // namespace
 
 bool validateCalibratorTunables(const CalibratorOptions& o, std::string* why) {
@@ -87,7 +108,11 @@ bool validateCalibratorTunables(const CalibratorOptions& o, std::string* why) {
     return fail(why, "nominal_lever_arm_x_m must be in [-10, 10] m (or NaN: unknown)");
   if (!(std::abs(o.roll_gradient_deg_per_m_s2) <= 5.0))
     return fail(why, "roll_gradient_deg_per_m_s2 must be in [-5, 5] deg per m/s^2");
+  if (!(o.calibrated_bound_deg > 0.0 && o.calibrated_height_bound_frac > 0.0))
+    return fail(why, "calibrated_bound_deg and calibrated_height_bound_frac must be positive");
+  if (!(o.drift_cusum_threshold > 0.0)) return fail(why, "drift_cusum_threshold must be positive");
   std::string inner;
+  if (!o.iekf.isValid(&inner)) return fail(why, inner);
   if (!rotationFilterOptions(o).isValid(&inner)) return fail(why, "filter_*: " + inner);
   if (!o.lever_arm.isValid(&inner)) return fail(why, "lever_arm: " + inner);
   return true;
@@ -134,7 +159,11 @@ CalibratorCore::CalibratorCore(const Mounting& nominal, const CalibratorOptions&
       options_(options),
       rotation_filter_(3, rotationFilterOptions(options)),
       height_filter_(1, heightFilterOptions(options, nominal.height_m)),
-      lever_arm_(options.lever_arm) {
+      lever_arm_(options.lever_arm),
+      use_iekf_(options.filter == CalibratorOptions::Filter::kIekf),
+      iekf_(options.iekf, R_nominal_, nominal.angles.yaw_deg, nominal.height_m) {
+  deviations_.reserve(kDeviationRing);
+  scratch_.reserve(kDeviationRing);
   publish(0);
 }
 
@@ -155,6 +184,8 @@ Eigen::Matrix3d CalibratorCore::correctLeverArm(const PairMeasurement& m) {
 }
 
 double CalibratorCore::heightPrior() const {
+  if (use_iekf_)
+    return iekf_.initialized() && iekf_.heightKnown() ? iekf_.heightM() : nominal_.height_m;
   return height_filter_.initialized() ? height_filter_.estimate()(0) : nominal_.height_m;
 }
 
@@ -179,6 +210,10 @@ const Calibration& CalibratorCore::update(int64_t t_ns, const PairMeasurement& m
   const Eigen::Matrix3d R_e = correctBodyRoll(correctLeverArm(m), m.lateral_accel_m_s2,
                                               options_.roll_gradient_deg_per_m_s2);
   const Eigen::Vector3d psi = rotationCorrection(R_nominal_, R_e, nominal_.angles.yaw_deg);
+  if (use_iekf_) {
+    updateIekf(t_ns, m, psi, R_e);
+    return calibration_;
+  }
   Recent recent{t_ns, psi, std::nullopt,
                 rotation_filter_.initialized() ? Eigen::Vector3d(rotation_filter_.estimate()) : psi,
                 height_filter_.initialized() ? std::optional<double>(height_filter_.estimate()(0))
@@ -206,6 +241,108 @@ const Calibration& CalibratorCore::update(int64_t t_ns, const PairMeasurement& m
   updateInvalid();
   publish(t_ns);
   return calibration_;
+}
+
+void CalibratorCore::updateIekf(int64_t t_ns, const PairMeasurement& m, const Eigen::Vector3d& psi,
+                                const Eigen::Matrix3d& R_e) {
+  IekfPair pair;
+  pair.t_ns = t_ns;
+  pair.psi = psi;
+  if (m.height_m) {
+    if (std::isfinite(*m.height_m) && *m.height_m > 0.0)
+      pair.height_m = *m.height_m;
+    else
+      ++calibration_.rejections["invalid_height"];
+  }
+  pair.R_corr = R_e.transpose() * m.R_VtoC;  // R_meas = R_e R_corr: lever arm, body roll
+  pair.features = &m.features;
+  const IekfFilter::Result r = iekf_.update(pair);
+  switch (r.verdict) {
+    case IekfFilter::Verdict::kBootstrapping:
+      if (iekf_.initialized()) iekf_accepted_ = options_.iekf.bootstrap_count;
+      break;
+    case IekfFilter::Verdict::kAccepted:
+      ++iekf_accepted_;
+      break;
+    case IekfFilter::Verdict::kRejected:
+      ++calibration_.rejections[r.reason];
+      break;
+    case IekfFilter::Verdict::kReset:  // the filter broke (numerics): start over, say so
+      ++calibration_.rejections[r.reason];
+      iekf_accepted_ = 0;
+      accepted_at_reinit_ = 0;
+      phase_ = Phase::kUncalibrated;
+      break;
+  }
+  if (phase_ == Phase::kUncalibrated && r.verdict != IekfFilter::Verdict::kReset)
+    phase_ = Phase::kCalibrating;
+  if (r.verdict == IekfFilter::Verdict::kAccepted || r.reason == "filter_innovation_gate")
+    detectDriftIekf(r);
+  updatePhase();
+  updateInvalid();
+  publish(t_ns);
+}
+
+void CalibratorCore::detectDriftIekf(const IekfFilter::Result& r) {
+  if (deviations_.size() < kDeviationRing)
+    deviations_.push_back(r.deviation);
+  else
+    deviations_[deviations_next_++ % kDeviationRing] = r.deviation;
+  const std::optional<int64_t> last = last_deviation_t_ns_;
+  last_deviation_t_ns_ = calibration_.t_ns;
+  if (phase_ != Phase::kCalibrated) {
+    cusum_hi_.setZero();
+    cusum_lo_.setZero();
+    return;
+  }
+  // Consecutive pairs share the body nuisance (correlation rho): the CUSUM's sigma is that of
+  // the AR(1) mean, sigma sqrt((1 + rho) / (1 - rho)).
+  const double dt = last ? 1e-9 * static_cast<double>(calibration_.t_ns - *last) : 1e3;
+  const Eigen::Vector4d tau = iekf_.bodyTimeConstantS();
+  bool drift = false;
+  int window = 0;
+  for (int k = 0; k < 4; ++k) {
+    if (k == 3 && !r.height_observed) continue;
+    const double rho = tau(k) > 0.0 && dt > 0.0 ? std::min(std::exp(-dt / tau(k)), 0.99) : 0.0;
+    const double sigma = r.deviation_sigma(k) * std::sqrt((1.0 + rho) / (1.0 - rho));
+    const double kappa =
+        0.5 * (k < 3 ? options_.drift_threshold_deg * kDeg : options_.drift_height_threshold_frac) /
+        sigma;
+    const double u = std::clamp(r.deviation(k) / sigma, -4.0, 4.0);  // one outlier is bounded
+    cusum_hi_(k) = std::max(0.0, cusum_hi_(k) + u - kappa);
+    cusum_lo_(k) = std::max(0.0, cusum_lo_(k) - u - kappa);
+    cusum_hi_n_(k) = cusum_hi_(k) > 0.0 ? cusum_hi_n_(k) + 1 : 0;
+    cusum_lo_n_(k) = cusum_lo_(k) > 0.0 ? cusum_lo_n_(k) + 1 : 0;
+    if (cusum_hi_(k) > options_.drift_cusum_threshold) {
+      drift = true;
+      window = std::max(window, cusum_hi_n_(k));
+    }
+    if (cusum_lo_(k) > options_.drift_cusum_threshold) {
+      drift = true;
+      window = std::max(window, cusum_lo_n_(k));
+    }
+  }
+  if (!drift) return;
+  // Restart at the median of the deviations since the CUSUM started rising.
+  const size_t n = std::min<size_t>(static_cast<size_t>(std::max(window, 1)), deviations_.size());
+  Eigen::Vector4d med;
+  for (int k = 0; k < 4; ++k) {
+    scratch_.clear();
+    for (size_t i = 0; i < n; ++i) {
+      const size_t newest = (deviations_next_ + deviations_.size() - 1) % deviations_.size();
+      scratch_.push_back(deviations_[(newest + deviations_.size() - i) % deviations_.size()](k));
+    }
+    med(k) = median(scratch_);
+  }
+  const double h = iekf_.heightM() * (iekf_.heightKnown() ? 1.0 + med(3) : 1.0);
+  iekf_.restartAt(iekf_.psi() + med.head<3>(), h);
+  lever_arm_.reset();  // a remount moves the fit's yaw offset
+  calibration_.lever_arm = lever_arm_.estimate();
+  accepted_at_reinit_ = iekf_accepted_;
+  ++calibration_.rejections["drift_detected"];
+  phase_ = Phase::kRecalibrating;
+  cusum_hi_.setZero();
+  cusum_lo_.setZero();
 }
 
 void CalibratorCore::addRecent(const Recent& r) {
@@ -289,9 +426,23 @@ void CalibratorCore::detectDrift(int64_t t_ns) {
 }
 
 void CalibratorCore::updatePhase() {
-  if (!rotation_filter_.initialized()) return;
-  const bool spread_ok = rotation_filter_.spread().maxCoeff() <= options_.max_spread_deg * kDeg;
-  const int64_t n = rotation_filter_.accepted();
+  bool spread_ok = false;
+  int64_t n = 0;
+  if (use_iekf_) {
+    // The 95% bound of every rotation axis and of the height (when observed).
+    if (!iekf_.initialized()) return;
+    const Eigen::Matrix4d C =
+        mountCovariance(R_nominal_, nominal_.angles.yaw_deg, iekf_.psi(), iekf_.covariance());
+    spread_ok =
+        1.96 * C.diagonal().head<3>().cwiseSqrt().maxCoeff() <= options_.calibrated_bound_deg &&
+        (!iekf_.heightKnown() ||
+         1.96 * std::sqrt(C(3, 3)) <= options_.calibrated_height_bound_frac * iekf_.heightM());
+    n = iekf_accepted_;
+  } else {
+    if (!rotation_filter_.initialized()) return;
+    spread_ok = rotation_filter_.spread().maxCoeff() <= options_.max_spread_deg * kDeg;
+    n = rotation_filter_.accepted();
+  }
   const bool converged =
       spread_ok && ((phase_ == Phase::kCalibrating && n >= options_.min_measurements) ||
                     (phase_ == Phase::kRecalibrating &&
@@ -304,15 +455,18 @@ void CalibratorCore::updatePhase() {
 }
 
 void CalibratorCore::updateInvalid() {
-  if (!rotation_filter_.initialized()) {
+  if (use_iekf_ ? !iekf_.initialized() : !rotation_filter_.initialized()) {
     invalid_ = false;
     return;
   }
-  const double angle_deg = rotation_filter_.estimate().norm() / kDeg;
+  const double angle_deg =
+      (use_iekf_ ? iekf_.psi() : Eigen::Vector3d(rotation_filter_.estimate())).norm() / kDeg;
+  const std::optional<double> height =
+      use_iekf_ ? (iekf_.heightKnown() ? std::optional<double>(iekf_.heightM()) : std::nullopt)
+      : height_filter_.initialized() ? std::optional<double>(height_filter_.estimate()(0))
+                                     : std::nullopt;
   const double height_err =
-      height_filter_.initialized()
-          ? std::abs(height_filter_.estimate()(0) - nominal_.height_m) / nominal_.height_m
-          : 0.0;
+      height ? std::abs(*height - nominal_.height_m) / nominal_.height_m : 0.0;
   if (!invalid_) {
     invalid_ = angle_deg > options_.max_rotation_from_nominal_deg ||
                height_err > options_.max_height_error_frac;
@@ -342,8 +496,8 @@ void CalibratorCore::publish(int64_t t_ns) {
   }
   if (invalid_) c.status = CalibrationStatus::kInvalid;
 
-  const bool init = rotation_filter_.initialized();
-  const int64_t n = init ? rotation_filter_.accepted() : 0;
+  const bool init = use_iekf_ ? iekf_.initialized() : rotation_filter_.initialized();
+  const int64_t n = !init ? 0 : use_iekf_ ? iekf_accepted_ : rotation_filter_.accepted();
   const bool recal = phase_ == Phase::kRecalibrating;
   const int64_t needed =
       recal ? options_.recalibration_min_measurements : options_.min_measurements;
@@ -356,12 +510,37 @@ void CalibratorCore::publish(int64_t t_ns) {
     c.progress_pct =
         std::min(99.0, 100.0 * static_cast<double>(have) / static_cast<double>(needed));
   }
-  const Eigen::Vector3d psi =
-      init ? Eigen::Vector3d(rotation_filter_.estimate()) : Eigen::Vector3d::Zero();
+  const Eigen::Vector3d psi = !init       ? Eigen::Vector3d::Zero()
+                              : use_iekf_ ? iekf_.psi()
+                                          : Eigen::Vector3d(rotation_filter_.estimate());
   c.R_VtoC = applyRotationCorrection(R_nominal_, psi, nominal_.angles.yaw_deg);
   c.q_VtoC = Eigen::Quaterniond(c.R_VtoC).normalized();
   c.mount = mountingFromRotation(c.R_VtoC);
   c.t_c = -c.R_VtoC.col(0);  // paper eq. 15 sign: forward motion seen from the camera
+  c.measurements = n;
+  c.std_deg.setConstant(std::nan(""));
+  c.height_std_m = std::nan("");
+  c.covariance.setConstant(std::nan(""));
+  if (use_iekf_) {
+    // The per-pair body scatter stands in for the spread; the uncertainty is the filter's.
+    c.spread_deg = init ? spreadYprDeg(iekf_.bodySigma().head<3>()) : Eigen::Vector3d::Zero();
+    c.height_m.reset();
+    c.height_spread_m = 0.0;
+    if (!init) return;
+    Eigen::Matrix4d C =
+        mountCovariance(R_nominal_, nominal_.angles.yaw_deg, psi, iekf_.covariance());
+    if (iekf_.heightKnown()) {
+      c.height_m = iekf_.heightM();
+      c.height_spread_m = iekf_.bodySigma()(3) * iekf_.heightM();
+      c.height_std_m = std::sqrt(C(3, 3));
+    } else {  // no height estimate: no height uncertainty either
+      C.row(3).setConstant(std::nan(""));
+      C.col(3).setConstant(std::nan(""));
+    }
+    c.covariance = C;
+    c.std_deg = C.diagonal().head<3>().cwiseSqrt();
+    return;
+  }
   c.spread_deg = init ? spreadYprDeg(rotation_filter_.spread()) : Eigen::Vector3d::Zero();
   if (height_filter_.initialized()) {
     c.height_m = height_filter_.estimate()(0);
@@ -370,12 +549,24 @@ void CalibratorCore::publish(int64_t t_ns) {
     c.height_m.reset();
     c.height_spread_m = 0.0;
   }
-  c.measurements = n;
 }
 
 CalibratorState CalibratorCore::state() const {
   CalibratorState s;
   s.status = calibration_.status;
+  if (use_iekf_) {
+    s.version = 2;
+    s.filter = "iekf";
+    if (!iekf_.initialized()) return s;
+    s.rotvec_est = iekf_.psi();
+    s.measurements = iekf_accepted_;
+    s.spread_deg = calibration_.spread_deg;
+    s.height_known = iekf_.heightKnown();
+    s.height_est_m = iekf_.heightM();
+    s.height_spread_m = calibration_.height_spread_m;
+    s.covariance = iekf_.covariance();
+    return s;
+  }
   if (rotation_filter_.initialized()) {
     s.rotvec_est = rotation_filter_.estimate();
     s.rotvec_window = rotation_filter_.window();
@@ -392,8 +583,10 @@ CalibratorState CalibratorCore::state() const {
 }
 
 bool CalibratorCore::restore(const CalibratorState& s, std::string* why) {
-  if (s.version != 1)
-    return fail(why, "state version " + std::to_string(s.version) + " is not supported (1)");
+  if (use_iekf_) return restoreIekf(s, why);
+  if (s.version != 1 || s.filter != "paper003")
+    return fail(why, "state version " + std::to_string(s.version) + " (filter " + s.filter +
+                         ") is not the paper003 filter's (version 1)");
   const int status = static_cast<int>(s.status);
   if (status < static_cast<int>(CalibrationStatus::kUncalibrated) ||
       status > static_cast<int>(CalibrationStatus::kInvalid))
@@ -454,6 +647,56 @@ bool CalibratorCore::restore(const CalibratorState& s, std::string* why) {
   accepted_at_reinit_ = 0;
   recent_.clear();
   drift_since_ns_.reset();
+  calibration_.rejections.clear();
+  calibration_.frame_pairs_fed = 0;
+  updateInvalid();
+  publish(calibration_.t_ns);
+  return true;
+}
+
+bool CalibratorCore::restoreIekf(const CalibratorState& s, std::string* why) {
+  if (s.version != 2 || s.filter != "iekf")
+    return fail(why, "state version " + std::to_string(s.version) + " was written by the " +
+                         s.filter + " filter; the iekf filter reads only its own (version 2)");
+  const int status = static_cast<int>(s.status);
+  if (status < static_cast<int>(CalibrationStatus::kUncalibrated) ||
+      status > static_cast<int>(CalibrationStatus::kInvalid))
+    return fail(why, "state status " + std::to_string(status) + " is unknown");
+  if (s.measurements < 0) return fail(why, "state measurements is negative");
+  IekfFilter filter(options_.iekf, R_nominal_, nominal_.angles.yaw_deg, nominal_.height_m);
+  Phase phase = Phase::kUncalibrated;
+  if (s.measurements > 0) {
+    if (s.rotvec_est.norm() / kDeg > 2.0 * options_.max_rotation_from_nominal_deg)
+      return fail(why, "state rotation is " + std::to_string(s.rotvec_est.norm() / kDeg) +
+                           " deg from the nominal mounting (implausible)");
+    const double h = s.height_known ? s.height_est_m : nominal_.height_m;
+    if (!(std::isfinite(h) && std::abs(h - nominal_.height_m) <=
+                                  2.0 * options_.max_height_error_frac * nominal_.height_m))
+      return fail(why, "state height " + std::to_string(h) + " m is implausible for the nominal " +
+                           std::to_string(nominal_.height_m) + " m");
+    std::string inner;
+    if (!filter.restore(s.rotvec_est, h, s.covariance, s.height_known, &inner))
+      return fail(why, "state " + inner);
+    phase = s.status == CalibrationStatus::kCalibrated      ? Phase::kCalibrated
+            : s.status == CalibrationStatus::kRecalibrating ? Phase::kRecalibrating
+                                                            : Phase::kCalibrating;
+    if (s.status == CalibrationStatus::kInvalid)
+      phase =
+          s.measurements >= options_.min_measurements ? Phase::kCalibrated : Phase::kCalibrating;
+  } else if (s.status != CalibrationStatus::kUncalibrated &&
+             s.status != CalibrationStatus::kCalibrating) {
+    return fail(
+        why, std::string("state status ") + toString(s.status) + " with no accepted measurements");
+  }
+  iekf_ = filter;
+  iekf_accepted_ = s.measurements;
+  accepted_at_reinit_ = 0;
+  phase_ = phase;
+  invalid_ = s.status == CalibrationStatus::kInvalid;
+  cusum_hi_.setZero();
+  cusum_lo_.setZero();
+  deviations_.clear();
+  last_deviation_t_ns_.reset();
   calibration_.rejections.clear();
   calibration_.frame_pairs_fed = 0;
   updateInvalid();

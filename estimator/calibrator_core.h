@@ -10,6 +10,7 @@
 
 #include "estimator/calibration.h"
 #include "estimator/calibrator.h"
+#include "estimator/iekf_filter.h"
 #include "estimator/lever_arm.h"
 #include "estimator/mounting.h"
 #include "estimator/pair_measurer.h"
@@ -77,6 +78,11 @@ class CalibratorCore {
 
   /// Feeds the lever-arm fit and returns the measurement corrected to the vehicle's forward axis.
   Eigen::Matrix3d correctLeverArm(const PairMeasurement& m);
+  /// The IEKF's part of update(): filter, CUSUM drift, phase (options.filter == kIekf).
+  void updateIekf(int64_t t_ns, const PairMeasurement& m, const Eigen::Vector3d& psi,
+                  const Eigen::Matrix3d& R_e);
+  void detectDriftIekf(const IekfFilter::Result& r);
+  bool restoreIekf(const CalibratorState& s, std::string* why);
   void addRecent(const Recent& r);
   void detectDrift(int64_t t_ns);
   void updatePhase();
@@ -89,6 +95,17 @@ class CalibratorCore {
   RobustFilter rotation_filter_;
   RobustFilter height_filter_;
   LeverArmEstimator lever_arm_;
+  bool use_iekf_;
+  IekfFilter iekf_;
+  int64_t iekf_accepted_ = 0;  ///< pairs the IEKF accepted since it (re)started
+  /// IEKF drift: per axis (psi x, y, z, height) the upper / lower CUSUM, the pairs since each
+  /// last left zero, and the latest deviations (ring) to restart from.
+  Eigen::Vector4d cusum_hi_ = Eigen::Vector4d::Zero(), cusum_lo_ = Eigen::Vector4d::Zero();
+  Eigen::Vector4i cusum_hi_n_ = Eigen::Vector4i::Zero(), cusum_lo_n_ = Eigen::Vector4i::Zero();
+  std::vector<Eigen::Vector4d> deviations_;
+  size_t deviations_next_ = 0;
+  std::optional<int64_t> last_deviation_t_ns_;
+  std::vector<double> scratch_;
   Phase phase_ = Phase::kUncalibrated;
   bool invalid_ = false;
   std::deque<Recent> recent_;

@@ -232,6 +232,22 @@ PairMeasurement PairMeasurer::Impl::measure(const Frame& prev, const Frame& cur,
   out.residual_px = rr.residual_px;
   im.last_theta = rr.theta;
   if (motion.speed_known) out.height_m = heightFromTheta(motion.distance_m, rr.theta);
+  PairFeatures& pf = out.features;
+  pf.R_half = pm.R_half;
+  pf.focal_px = focal;
+  for (size_t i = 0; i < m0.size(); ++i)
+    if (tr.inlier[i]) {
+      pf.track_prev.push_back(m0[i]);
+      pf.track_cur.push_back(m1[i]);
+    }
+  pf.track_rms_px = tr.rms_px;
+  pf.virt = V;
+  for (size_t i = 0; i < matches.size(); ++i)
+    if (rr.inlier[i]) pf.road.push_back(matches[i]);
+  pf.road_rms_px = rr.residual_px;
+  pf.speed_known = motion.speed_known;
+  pf.distance_m = motion.distance_m;
+  pf.theta = rr.theta;
   out.ok = true;
   if (diag) diag->measurement_ok = true;
   return out;

@@ -10,6 +10,7 @@
 #include "estimator/camera_model.h"
 #include "estimator/diagnostics.h"
 #include "estimator/feature_tracking.h"
+#include "estimator/pair_features.h"
 #include "estimator/pair_motion.h"
 #include "estimator/rectification.h"
 #include "estimator/road_disparity.h"
@@ -44,6 +45,9 @@ struct PairMeasurement {
   double residual_px = 0.0;        ///< RMS road-homography residual of the inliers, px
   int road_features = 0;
   int road_inliers = 0;
+  /// The inlier tracks and road features behind the measurement (filled when ok), for the
+  /// feature-level filter.
+  PairFeatures features;
 };
 
 /// Every tunable of the per-pair stages, with defaults (see docs/estimator.md).

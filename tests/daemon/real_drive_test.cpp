@@ -1,5 +1,8 @@
 // Replays of the real KITTI raw drives scored against truth computed from their own files: the
 // real-roads targets (DISABLED_ until the estimator meets them) and today's figures as a floor.
+#include <cmath>
+#include <cstdio>
+
 #include <gtest/gtest.h>
 
 #include "recorded/kitti_raw_truth.h"
@@ -24,7 +27,7 @@ struct DriveRun {
 // (nominal 2 deg and 10% off the truth) and `gating`, scored. Drive 0001 has no lidar: its height
 // truth is 0013's (same car, same day, same calibration).
 DriveRun replayScored(const std::string& drive, const std::string& method,
-                      const std::string& gating) {
+                      const std::string& gating, const std::string& estimator_extra = "") {
   const std::string date = test::sharedDataDir() + "/kitti_raw/2011_09_26/";
   DriveRun run;
   std::string why;
@@ -33,7 +36,8 @@ DriveRun replayScored(const std::string& drive, const std::string& method,
   EXPECT_TRUE(test::loadKittiDriveTruth(date + drive, &run.truth, &why)) << why;
   run.ref = test::referenceOf(run.truth, test::meanRoadHeight(d13));
   nlohmann::json result;
-  EXPECT_TRUE(test::replayDrive(date + drive, test::realDriveConfig(run.ref, method, gating),
+  EXPECT_TRUE(test::replayDrive(date + drive,
+                                test::realDriveConfig(run.ref, method, gating, estimator_extra),
                                 test::scratchDir(), &result, &why))
       << why;
   if (!result.is_null()) run.score = test::scoreReplay(result, run.ref, run.truth.t0_s);
@@ -98,6 +102,30 @@ TEST(RealDrive, Drive0013Accuracy) {
 TEST(RealDrive, Drive0001Accuracy) {
   VCALIB_REQUIRE_SHARED_DATA();
   expectTargets("2011_09_26_drive_0001_sync", 1.0, false);
+}
+
+// The IEKF filter against the paper-003 filter on both drives, same setup and run: accuracy and
+// the coverage of its published 95% interval (docs/BENCHMARKS.md, "The IEKF filter").
+TEST(RealDrive, IekfFilterOnBothDrives) {
+  VCALIB_REQUIRE_SHARED_DATA();
+  for (const char* drive : {"2011_09_26_drive_0013_sync", "2011_09_26_drive_0001_sync"}) {
+    const DriveRun p = replayScored(drive, "vcalib", kTargetGating, ", filter: paper003");
+    const DriveRun k = replayScored(drive, "vcalib", kTargetGating, ", filter: iekf");
+    const ReplayScore& a = p.score;
+    const ReplayScore& b = k.score;
+    std::printf(
+        "%s paper003: %s motion %.3f normal %.3f height %.2f%% t_cal %.1f | iekf: %s motion %.3f "
+        "normal %.3f height %.2f%% t_cal %.1f coverage (ypr) %.2f %.2f %.2f over %lld, NEES "
+        "%.1f\n",
+        drive, a.status.c_str(), a.motion_dir_err_deg, a.road_normal_err_deg.value_or(NAN),
+        a.height_err_pct.value_or(NAN), a.first_calibrated_s.value_or(NAN), b.status.c_str(),
+        b.motion_dir_err_deg, b.road_normal_err_deg.value_or(NAN), b.height_err_pct.value_or(NAN),
+        b.first_calibrated_s.value_or(NAN), b.coverage(0), b.coverage(1), b.coverage(2),
+        static_cast<long long>(b.covered_entries), b.nees);
+    ASSERT_TRUE(b.height_err_pct.has_value());
+    EXPECT_LE(std::abs(*b.height_err_pct), 2.0);
+    EXPECT_GE(b.pairs_used, 0.8 * static_cast<double>(b.pairs_eligible));
+  }
 }
 
 }  // namespace

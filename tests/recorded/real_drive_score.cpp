@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <fstream>
 
+#include <Eigen/Cholesky>
+
 #include "daemon/replay.h"
 #include "daemon/replay_result.h"  // tests/daemon: resultRotation
 #include "estimator/mounting.h"
@@ -61,6 +63,33 @@ ReplayScore scoreReplay(const nlohmann::json& r, const RealDriveReference& ref, 
       s.first_calibrated_s = e["t"].get<double>() - t0_s;
       break;
     }
+  }
+  // Coverage of the published 95% interval by the truth, from the first "calibrated" on.
+  const MountingAngles truth = mountingFromRotation(ref.R_VtoC);
+  const Eigen::Vector3d truth_ypr(truth.yaw_deg, truth.pitch_deg, truth.roll_deg);
+  Eigen::Vector3d inside = Eigen::Vector3d::Zero();
+  double nees_sum = 0.0;
+  bool calibrated = false;
+  for (const nlohmann::json& e : r["timeline"]) {
+    calibrated = calibrated || e["status"].get<std::string>() == "calibrated";
+    if (!calibrated || !e.contains("std_deg") || !e["std_deg"].is_array() ||
+        !e["covariance"].is_array())
+      continue;
+    Eigen::Vector3d err, sd;
+    Eigen::Matrix3d C;
+    for (int k = 0; k < 3; ++k) {
+      err(k) = e["mount_ypr_deg"][k].get<double>() - truth_ypr(k);
+      sd(k) = e["std_deg"][k].get<double>();
+      for (int j = 0; j < 3; ++j) C(k, j) = e["covariance"][k][j].get<double>();
+    }
+    for (int k = 0; k < 3; ++k)
+      if (std::abs(err(k)) <= 1.96 * sd(k)) inside(k) += 1.0;
+    nees_sum += err.dot(C.ldlt().solve(err));
+    ++s.covered_entries;
+  }
+  if (s.covered_entries > 0) {
+    s.coverage = inside / static_cast<double>(s.covered_entries);
+    s.nees = nees_sum / static_cast<double>(s.covered_entries);
   }
   return s;
 }

@@ -53,6 +53,12 @@ struct ReplayScore {
   int64_t pairs_used = 0;                     ///< frame_pairs_used
   int64_t pairs_eligible = 0;                 ///< RealDriveReference::eligible_pairs
   std::optional<double> first_calibrated_s;   ///< first "calibrated" entry, s from the drive start
+  /// Timeline entries from the first "calibrated" on with a published uncertainty, and per axis
+  /// (yaw, pitch, roll of the mounting) the fraction whose truth lies within 1.96 std_deg; the
+  /// mean NEES of the three angles over them (3 for a consistent filter).
+  int64_t covered_entries = 0;
+  Eigen::Vector3d coverage = Eigen::Vector3d::Constant(NAN);
+  double nees = NAN;
 };
 
 /// Scores `result` (the replay's result JSON) against `ref`; `t0_s` is the drive's start on the
