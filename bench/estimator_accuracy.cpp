@@ -313,7 +313,7 @@ int main(int argc, char** argv) {
   vcalib::CalibratorOptions base;                  // --roll-gradient G: deg per m/s^2
   std::string only;
   bool baseline = true;
-  bool translation_only = false;  // --with-translation-only: also the paper-003 pair model
+  bool translation_only = false;  // --with-translation-only: also the Miksch et al. 2010 pair model
   bool allow_curves = false;
   std::vector<std::string> trackers = {"klt"};  // --tracker: the epipolar stage's tracker
   std::vector<std::string> rois = {"derived"};  // --roi: derived, fixed (1-8 m, |y| 4 m) or both

@@ -59,7 +59,7 @@ struct Calibration {
       Eigen::Vector3d::Zero();  ///< accepted-measurement spread: yaw, pitch, roll
   double height_spread_m = 0.0;
   /// 1-sigma uncertainty of the estimate (yaw, pitch, roll of `mount`, deg) and of the height
-  /// (m); NaN when the filter has none (the paper-003 filter) or before it starts.
+  /// (m); NaN when the filter has none (the Miksch et al. 2010 filter) or before it starts.
   Eigen::Vector3d std_deg = Eigen::Vector3d::Constant(std::nan(""));
   double height_std_m = std::nan("");
   /// Covariance of (yaw_deg, pitch_deg, roll_deg, height_m) of `mount` and `height_m`; NaN as

@@ -56,7 +56,7 @@ struct CalibratorOptions {
   /// roll gradient g (mounting.roll_gradient_deg_per_m_s2; 0: uncorrected).
   double roll_gradient_deg_per_m_s2 = 0.0;
   /// The recursive filter (estimator.filter): the feature-level robust IEKF with a covariance
-  /// (estimator/iekf_filter.h), or paper 003's per-axis window filter (no uncertainty).
+  /// (estimator/iekf_filter.h), or Miksch et al. 2010's per-axis window filter (no uncertainty).
   enum class Filter { kIekf, kPaper003 };
   Filter filter = Filter::kPaper003;
   IekfOptions iekf;  ///< estimator.iekf.*
@@ -77,7 +77,7 @@ const char* toString(CalibratorOptions::Filter filter);
 bool parseFilter(const std::string& name, CalibratorOptions::Filter* filter);
 
 /// Everything needed to resume after a restart (persisted by the daemon).
-/// Version 1: the paper-003 filter (windows and spreads). Version 2: the IEKF (filter "iekf",
+/// Version 1: the Miksch et al. 2010 filter (windows and spreads). Version 2: the IEKF (filter "iekf",
 /// with the covariance); a state of the other filter is set aside, never read as this one's.
 struct CalibratorState {
   int version = 1;

@@ -36,7 +36,7 @@ struct IekfOptions {
   double initial_sigma_deg = 2.0;
   double initial_height_sigma_frac = 0.1;
   int bootstrap_count = 9;  ///< pairs whose median starts the filter (then fed through it)
-  int iterations = 4;       ///< relinearisations per pair (seed 000: 3)
+  int iterations = 4;       ///< relinearisations per pair (Dang et al. 2009: 3)
   /// A feature whose normalised residual exceeds this (sigmas) is left out of the pair's update.
   double feature_gate_sigma = 4.0;
   /// A pair whose joint innovation exceeds this chi-square probability is rejected whole.

@@ -104,7 +104,7 @@ TEST(RealDrive, Drive0001Accuracy) {
   expectTargets("2011_09_26_drive_0001_sync", 1.0, false);
 }
 
-// The IEKF filter against the paper-003 filter on both drives, same setup and run: accuracy and
+// The IEKF filter against the Miksch et al. 2010 filter on both drives, same setup and run: accuracy and
 // the coverage of its published 95% interval (docs/BENCHMARKS.md, "The IEKF filter").
 TEST(RealDrive, IekfFilterOnBothDrives) {
   VCALIB_REQUIRE_SHARED_DATA();
