@@ -42,7 +42,8 @@ const Drive& drive(int width, int height) {
   return cache.emplace(std::make_pair(width, height), std::move(d)).first->second;
 }
 
-template <bool kBaseline, bool kBlockMatching = false, bool kPairRotation = true>
+template <bool kBaseline, bool kBlockMatching = false, bool kPairRotation = true,
+          bool kIekf = false>
 void BM_FramePair(benchmark::State& state) {
   cv::setNumThreads(1);
   const Drive& d = drive(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
@@ -56,6 +57,7 @@ void BM_FramePair(benchmark::State& state) {
   if (kBlockMatching)  // the epipolar stage's tracker: Shi-Tomasi + SAD instead of KLT
     options.measurer.tracker.method = vcalib::TrackerOptions::Method::kBlockMatching;
   options.measurer.motion.estimate_rotation = kPairRotation;
+  if (kIekf) options.filter = vcalib::CalibratorOptions::Filter::kIekf;
   std::unique_ptr<vcalib::PairCalibrator> cal =
       kBaseline ? vcalib::makeOpenCvBaseline(d.scenario.camera, nominal, options)
                 : vcalib::makeCalibrator(d.scenario.camera, nominal, options);
@@ -94,6 +96,11 @@ void resolutions(benchmark::internal::Benchmark* b) {
 }
 
 BENCHMARK_TEMPLATE(BM_FramePair, false)->Name("vcalib_pair")->Apply(resolutions);
+// The same pairs through the IEKF filter instead of the Miksch et al. 2010 filter: the filter's
+// cost is the difference.
+BENCHMARK_TEMPLATE(BM_FramePair, false, false, true, true)
+    ->Name("vcalib_pair_iekf")
+    ->Apply(resolutions);
 // The pure-translation pair model of Miksch et al. 2010 (no pair rotation): the cost of the
 // rotation.
 BENCHMARK_TEMPLATE(BM_FramePair, false, false, false)

@@ -276,8 +276,19 @@ void CalibratorCore::updateIekf(int64_t t_ns, const PairMeasurement& m, const Ei
   }
   if (phase_ == Phase::kUncalibrated && r.verdict != IekfFilter::Verdict::kReset)
     phase_ = Phase::kCalibrating;
-  if (r.verdict == IekfFilter::Verdict::kAccepted || r.reason == "filter_innovation_gate")
-    detectDriftIekf(r);
+  if (r.verdict == IekfFilter::Verdict::kAccepted || r.reason == "filter_innovation_gate") {
+    // In a curve the yaw also carries the lever-arm term atan(x k): its uncertainty (the fit's,
+    // 0.5 m for a configured one, 2 m unknown) widens the yaw's sigma for the drift decision.
+    IekfFilter::Result d = r;
+    if (m.curvature_1_m && std::isfinite(*m.curvature_1_m)) {
+      const LeverArmEstimate& a = calibration_.lever_arm;
+      const double x_std = a.status == ObservedStatus::kKnown              ? a.std_m
+                           : std::isfinite(options_.nominal_lever_arm_x_m) ? 0.5
+                                                                           : 2.0;
+      d.deviation_sigma(2) = std::hypot(d.deviation_sigma(2), *m.curvature_1_m * x_std);
+    }
+    detectDriftIekf(d);
+  }
   updatePhase();
   updateInvalid();
   publish(t_ns);
@@ -308,7 +319,8 @@ void CalibratorCore::detectDriftIekf(const IekfFilter::Result& r) {
     const double kappa =
         0.5 * (k < 3 ? options_.drift_threshold_deg * kDeg : options_.drift_height_threshold_frac) /
         sigma;
-    const double u = std::clamp(r.deviation(k) / sigma, -4.0, 4.0);  // one outlier is bounded
+    // One outlier adds at most 4 (three in a row are needed to decide).
+    const double u = std::clamp(r.deviation(k) / sigma, -kappa - 4.0, kappa + 4.0);
     cusum_hi_(k) = std::max(0.0, cusum_hi_(k) + u - kappa);
     cusum_lo_(k) = std::max(0.0, cusum_lo_(k) - u - kappa);
     cusum_hi_n_(k) = cusum_hi_(k) > 0.0 ? cusum_hi_n_(k) + 1 : 0;

@@ -416,12 +416,15 @@ IekfFilter::Result IekfFilter::finish(const IekfPair& pair, const Local& z,
       pair.height_m.has_value() &&
       (!pair.features || pair.features->empty() || pair.features->speed_known);
   r.height_observed = height_observed;
-  r.deviation.head<3>() = z.segment<3>(kPsi) + z.segment<3>(kNu) - z_prior.segment<3>(kPsi);
-  r.deviation(3) = z(kH) * (1.0 + z(kNuH)) / z_prior(kH) - 1.0;
+  // The pair's own deviation (from its features alone, not shrunk by the filter's prior) from
+  // the mounting estimate before it, and its sigma under the model.
+  r.deviation.head<3>() = own.lumped.head<3>() - z_prior.segment<3>(kPsi);
+  r.deviation(3) = own.lumped(3) * nominal_height_m_ / z_prior(kH) - 1.0;
   for (int k = 0; k < 3; ++k)
-    r.deviation_sigma(k) = std::sqrt(P_prior(kPsi + k, kPsi + k) + body_sigma_(k) * body_sigma_(k));
-  r.deviation_sigma(3) =
-      std::sqrt(P_prior(kH, kH) / (z_prior(kH) * z_prior(kH)) + body_sigma_(3) * body_sigma_(3));
+    r.deviation_sigma(k) =
+        std::sqrt(P_prior(kPsi + k, kPsi + k) + body_sigma_(k) * body_sigma_(k) + own.var(k));
+  r.deviation_sigma(3) = std::sqrt(P_prior(kH, kH) / (z_prior(kH) * z_prior(kH)) +
+                                   body_sigma_(3) * body_sigma_(3) + own.var(3));
   if (rank == 0 || d2 > chiSquareQuantile(rank, pair_gate_z_)) {
     r.verdict = Verdict::kRejected;
     r.reason = "filter_innovation_gate";

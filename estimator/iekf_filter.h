@@ -83,8 +83,9 @@ class IekfFilter {
     Verdict verdict = Verdict::kRejected;
     std::string reason;  ///< why rejected or reset (snake_case)
     int features_used = 0, features_gated = 0;
-    /// The pair's deviation from the mounting estimate before it (rotation psi axes, rad; height
-    /// as a fraction), and its 1-sigma under the filter's model (body + estimate), for drift.
+    /// The pair's own deviation (its features alone) from the mounting estimate before it (psi,
+    /// rad; height as a fraction), and its 1-sigma under the filter's model (body + estimate), for
+    /// drift.
     Eigen::Vector4d deviation = Eigen::Vector4d::Zero();
     Eigen::Vector4d deviation_sigma = Eigen::Vector4d::Ones();
     bool height_observed = false;

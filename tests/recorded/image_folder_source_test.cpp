@@ -217,7 +217,9 @@ TEST(ImageFolderSource, MissingAndTruncatedImagesOfANumberedSequenceAreDroppedFr
   char name[32];
   for (int i = 0; i < 6; ++i) {
     std::snprintf(name, sizeof name, "/%010d.png", i);
-    if (i != 2) ASSERT_TRUE(cv::imwrite(dir + name, idImage(i)));
+    if (i != 2) {
+      ASSERT_TRUE(cv::imwrite(dir + name, idImage(i)));
+    }
   }
   const std::string truncated = dir + "/0000000004.png";
   std::filesystem::resize_file(truncated, std::filesystem::file_size(truncated) / 2);
