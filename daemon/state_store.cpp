@@ -188,8 +188,8 @@ bool decodeState(const std::string& text, PersistedState* out, std::string* why)
     cs.measurements = r.integer(*c, "measurements", p);
     cs.spread_deg = r.vector3(*c, "spread_deg", p);
     cs.height_spread_m = r.number(*c, "height_spread_m", p);
-    // Version 1 (no "filter") is the Miksch et al. 2010 filter's; version 2 names its filter and carries
-    // the covariance. The calibrator sets aside a state of a filter other than its own.
+    // Version 1 (no "filter") is the Miksch et al. 2010 filter's; version 2 names its filter and
+    // carries the covariance. The calibrator sets aside a state of a filter other than its own.
     if (r.ok() && cs.version >= 2) {
       cs.filter = r.string(*c, "filter", p);
       double d[16] = {};

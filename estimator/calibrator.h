@@ -77,8 +77,9 @@ const char* toString(CalibratorOptions::Filter filter);
 bool parseFilter(const std::string& name, CalibratorOptions::Filter* filter);
 
 /// Everything needed to resume after a restart (persisted by the daemon).
-/// Version 1: the Miksch et al. 2010 filter (windows and spreads). Version 2: the IEKF (filter "iekf",
-/// with the covariance); a state of the other filter is set aside, never read as this one's.
+/// Version 1: the Miksch et al. 2010 filter (windows and spreads). Version 2: the IEKF (filter
+/// "iekf", with the covariance); a state of the other filter is set aside, never read as this
+/// one's.
 struct CalibratorState {
   int version = 1;
   std::string filter = "paper003";  ///< the filter that wrote it

@@ -104,8 +104,8 @@ TEST(RealDrive, Drive0001Accuracy) {
   expectTargets("2011_09_26_drive_0001_sync", 1.0, false);
 }
 
-// The IEKF filter against the Miksch et al. 2010 filter on both drives, same setup and run: accuracy and
-// the coverage of its published 95% interval (docs/BENCHMARKS.md, "The IEKF filter").
+// The IEKF filter against the Miksch et al. 2010 filter on both drives, same setup and run:
+// accuracy and the coverage of its published 95% interval (docs/BENCHMARKS.md, "The IEKF filter").
 TEST(RealDrive, IekfFilterOnBothDrives) {
   VCALIB_REQUIRE_SHARED_DATA();
   for (const char* drive : {"2011_09_26_drive_0013_sync", "2011_09_26_drive_0001_sync"}) {
