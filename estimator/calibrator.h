@@ -66,7 +66,7 @@ struct CalibratorOptions {
   double calibrated_height_bound_frac = 0.02;
   /// IEKF drift: a two-sided CUSUM per axis of the pairs' deviations from the estimate (in
   /// sigmas of the filter's model, less half the drift threshold) decides at this value.
-  double drift_cusum_threshold = 12.0;
+  double drift_cusum_threshold = 16.0;
 
   bool isValid(std::string* why) const;
 };

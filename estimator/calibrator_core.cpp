@@ -14,6 +14,7 @@ namespace {
 constexpr double kDeg = M_PI / 180.0;
 constexpr size_t kMaxRecent = 4096;    // memory bound of the drift buffer, whatever the frame rate
 constexpr size_t kDeviationRing = 64;  // IEKF: latest deviations kept to restart after a drift
+constexpr double kCusumClip = 1.5;     // IEKF drift: most one pair adds to a CUSUM, in sigmas
 
 bool fail(std::string* why, const std::string& text) {
   if (why) *why = text;
@@ -319,8 +320,8 @@ void CalibratorCore::detectDriftIekf(const IekfFilter::Result& r) {
     const double kappa =
         0.5 * (k < 3 ? options_.drift_threshold_deg * kDeg : options_.drift_height_threshold_frac) /
         sigma;
-    // One outlier adds at most 4 (three in a row are needed to decide).
-    const double u = std::clamp(r.deviation(k) / sigma, -kappa - 4.0, kappa + 4.0);
+    // One outlier adds at most kCusumClip (a decision needs threshold / clip of them).
+    const double u = std::clamp(r.deviation(k) / sigma, -kappa - kCusumClip, kappa + kCusumClip);
     cusum_hi_(k) = std::max(0.0, cusum_hi_(k) + u - kappa);
     cusum_lo_(k) = std::max(0.0, cusum_lo_(k) - u - kappa);
     cusum_hi_n_(k) = cusum_hi_(k) > 0.0 ? cusum_hi_n_(k) + 1 : 0;

@@ -273,7 +273,7 @@ IekfFilter::Result IekfFilter::updateWithFeatures(const IekfPair& pair) {
         ++gated;
         return;
       }
-      L.noalias() += A.transpose() * A / var;
+      L.selfadjointView<Eigen::Upper>().rankUpdate(A.transpose(), 1.0 / var);
       b.noalias() += A.transpose() * (g / var);
       ++used;
     };
@@ -345,6 +345,7 @@ IekfFilter::Result IekfFilter::updateWithFeatures(const IekfPair& pair) {
     }
     r.features_used = used;
     r.features_gated = gated;
+    L.triangularView<Eigen::StrictlyLower>() = L.transpose();  // rankUpdate fills the upper half
     H = P_prior_inv + L;
     const Eigen::LDLT<LocalMatrix> ldlt(H);
     if (ldlt.info() != Eigen::Success) {
@@ -357,7 +358,7 @@ IekfFilter::Result IekfFilter::updateWithFeatures(const IekfPair& pair) {
       return r;
     }
     z += step;
-    if (step.cwiseAbs().maxCoeff() < 1e-9) break;  // ~0.2 mdeg, ~1 um
+    if (step.cwiseAbs().maxCoeff() < 1e-8) break;  // ~0.6 mdeg, ~10 um
   }
   if (r.features_used < 3) {
     r.reason = "filter_too_few_features";

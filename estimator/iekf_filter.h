@@ -36,7 +36,8 @@ struct IekfOptions {
   double initial_sigma_deg = 2.0;
   double initial_height_sigma_frac = 0.1;
   int bootstrap_count = 9;  ///< pairs whose median starts the filter (then fed through it)
-  int iterations = 4;       ///< relinearisations per pair (Dang et al. 2009: 3)
+  int iterations = 2;  ///< linearisations per pair (Dang et al. 2009: 3; starting at the pair's own
+                       ///< estimate, 2 suffice)
   /// A feature whose normalised residual exceeds this (sigmas) is left out of the pair's update.
   double feature_gate_sigma = 4.0;
   /// A pair whose joint innovation exceeds this chi-square probability is rejected whole.
@@ -97,8 +98,7 @@ class IekfFilter {
   Result update(const IekfPair& pair);
   /// Forgets everything; the next bootstrap_count pairs start it again.
   void reset();
-  /// Re-starts at the given mounting with the initial uncertainty (after a detected drift), then
-  /// feeds the given pairs' pair-level values through it.
+  /// Re-starts at the given mounting with the initial uncertainty (after a detected drift).
   void restartAt(const Eigen::Vector3d& psi, double height_m);
   /// Sets a persisted state (psi, h and their 4x4 covariance). False (and *why) when not finite,
   /// not symmetric positive definite, or implausible.
