@@ -496,12 +496,26 @@ void parseAll(Ctx* ctx, const YAML::Node& root, DaemonConfig* c) {
       im.number("initial_height_sigma_frac", &k.initial_height_sigma_frac);
       im.number("feature_gate_sigma", &k.feature_gate_sigma);
       im.number("pair_gate_probability", &k.pair_gate_probability);
+      check(ctx, im, "track_sigma_px", k.track_sigma_px >= 0.0, "must be >= 0 (0: measured)");
+      check(ctx, im, "road_sigma_px", k.road_sigma_px >= 0.0, "must be >= 0 (0: measured)");
+      check(ctx, im, "rotation_random_walk_deg_per_sqrt_s",
+            k.rotation_random_walk_deg_per_sqrt_s >= 0.0, "must be >= 0");
+      check(ctx, im, "height_random_walk_frac_per_sqrt_s",
+            k.height_random_walk_frac_per_sqrt_s >= 0.0, "must be >= 0");
+      check(ctx, im, "body_min_sigma_deg", k.body_min_sigma_deg > 0.0, "must be > 0");
+      check(ctx, im, "body_min_height_sigma_frac", k.body_min_height_sigma_frac > 0.0,
+            "must be > 0");
+      check(ctx, im, "body_time_constant_s", k.body_time_constant_s >= 0.0, "must be >= 0");
+      check(ctx, im, "initial_sigma_deg", k.initial_sigma_deg > 0.0 && k.initial_sigma_deg <= 30.0,
+            "must be in (0, 30]");
+      check(ctx, im, "initial_height_sigma_frac",
+            k.initial_height_sigma_frac > 0.0 && k.initial_height_sigma_frac <= 1.0,
+            "must be in (0, 1]");
+      check(ctx, im, "feature_gate_sigma", k.feature_gate_sigma > 0.0, "must be > 0");
+      check(ctx, im, "pair_gate_probability",
+            k.pair_gate_probability > 0.5 && k.pair_gate_probability < 1.0, "must be in (0.5, 1)");
       std::string why;
-      if (ctx->ok() && !k.isValid(&why)) {
-        // isValid names the key first ("iekf.<key> ..."): point the error at it.
-        const std::string key = why.substr(5, why.find_first_of(" /,") - 5);
-        ctx->fail(im.get(key), im.key(key), why.substr(why.find(' ') + 1));
-      }
+      if (ctx->ok() && !k.isValid(&why)) ctx->fail(YAML::Node(), "estimator.iekf", why);
       im.finish();
     }
     m.finish();
@@ -532,15 +546,15 @@ void parseAll(Ctx* ctx, const YAML::Node& root, DaemonConfig* c) {
           url.empty() || url.rfind("udpm://", 0) == 0 || url.rfind("memq://", 0) == 0 ||
               url.rfind("file://", 0) == 0,
           "unknown LCM provider in \"" + url + "\" (udpm://, memq://, file://)");
-    m.string("extrinsics_channel", &c->output.extrinsics_channel);
-    m.string("status_channel", &c->output.status_channel);
-    if (c->output.extrinsics_channel.empty())
-      c->output.extrinsics_channel = defaultChannel("EXTRINSICS", c->camera.name);
-    if (c->output.status_channel.empty())
-      c->output.status_channel = defaultChannel("STATUS", c->camera.name);
-    m.string("extrinsics_v2_channel", &c->output.extrinsics_v2_channel);
-    if (c->output.extrinsics_v2_channel.empty())
-      c->output.extrinsics_v2_channel = defaultChannel("EXTRINSICS2", c->camera.name);
+    LcmChannels& ch = c->output.channels;
+    m.string("extrinsics_channel", &ch.extrinsics);
+    m.string("status_channel", &ch.status);
+    m.string("extrinsics_v2_channel", &ch.extrinsics_v2);
+    m.string("extrinsics_v3_channel", &ch.extrinsics_v3);
+    ch = ch.withDefaults(c->camera.name);
+    std::string channel_key;
+    const std::string channel_problem = ch.problem(&channel_key);
+    check(ctx, m, channel_key, channel_problem.empty(), channel_problem);
     m.number("publish_rate_hz", &c->output.publish_rate_hz);
     check(ctx, m, "publish_rate_hz",
           c->output.publish_rate_hz > 0.0 && c->output.publish_rate_hz <= 100.0,

@@ -12,6 +12,7 @@
 #include "drivers/can/vehicle_signals.h"
 #include "drivers/log.h"
 #include "drivers/output/gpio_lines.h"
+#include "drivers/output/lcm_publisher.h"
 #include "estimator/calibrator.h"
 #include "estimator/mounting.h"
 
@@ -51,10 +52,10 @@ struct VehicleConfig {
 /// `output:` — LCM.
 struct OutputConfig {
   std::string lcm_url = "udpm://239.255.76.67:7667?ttl=0";  ///< also memq://, file://PATH?mode=w
-  std::string extrinsics_channel;                           ///< default VCALIB_EXTRINSICS_<CAMERA>
-  std::string status_channel;                               ///< default VCALIB_STATUS_<CAMERA>
-  std::string extrinsics_v2_channel;  ///< default VCALIB_EXTRINSICS2_<CAMERA> (extrinsics_v2_t)
-  double publish_rate_hz = 4.0;       ///< fixed-rate publishing (plus on every status change)
+  /// output.{extrinsics,status,extrinsics_v2,extrinsics_v3}_channel, the camera's defaults
+  /// (LcmChannels) where not set
+  LcmChannels channels;
+  double publish_rate_hz = 4.0;  ///< fixed-rate publishing (plus on every status change)
 };
 
 /// `state:` — persistence.

@@ -22,6 +22,7 @@ MonitorSubscriber::MonitorSubscriber(lcm::LCM* lcm, MonitorModel* model,
 
 MonitorSubscriber::~MonitorSubscriber() {
   if (extrinsics_sub_) lcm_unsubscribe(lcm_->getUnderlyingLCM(), extrinsics_sub_);
+  if (extrinsics_v3_sub_) lcm_unsubscribe(lcm_->getUnderlyingLCM(), extrinsics_v3_sub_);
   if (status_sub_) lcm_unsubscribe(lcm_->getUnderlyingLCM(), status_sub_);
 }
 
@@ -33,12 +34,17 @@ bool MonitorSubscriber::subscribe(std::string* why) {
   if (!extrinsics_sub_)
     extrinsics_sub_ = lcm_subscribe(lcm_->getUnderlyingLCM(), kExtrinsicsChannelRegex,
                                     &MonitorSubscriber::extrinsicsHandler, this);
+  if (!extrinsics_v3_sub_)
+    extrinsics_v3_sub_ = lcm_subscribe(lcm_->getUnderlyingLCM(), kExtrinsicsV3ChannelRegex,
+                                       &MonitorSubscriber::extrinsicsV3Handler, this);
   if (!status_sub_)
     status_sub_ = lcm_subscribe(lcm_->getUnderlyingLCM(), kStatusChannelRegex,
                                 &MonitorSubscriber::statusHandler, this);
-  if (!extrinsics_sub_ || !status_sub_) {
+  if (!extrinsics_sub_ || !extrinsics_v3_sub_ || !status_sub_) {
     if (why)
-      *why = "monitor: LCM refused the subscriptions to VCALIB_EXTRINSICS_.* / VCALIB_STATUS_.*";
+      *why =
+          "monitor: LCM refused the subscriptions to VCALIB_EXTRINSICS_.* / VCALIB_EXTRINSICS3_.* "
+          "/ VCALIB_STATUS_.*";
     return false;
   }
   return true;
@@ -46,32 +52,32 @@ bool MonitorSubscriber::subscribe(std::string* why) {
 
 void MonitorSubscriber::extrinsicsHandler(const lcm_recv_buf_t* rbuf, const char* channel,
                                           void* self) {
-  static_cast<MonitorSubscriber*>(self)->onExtrinsics(rbuf, channel);
+  static_cast<MonitorSubscriber*>(self)->onMessage<extrinsics_t>(rbuf, channel,
+                                                                 &MonitorModel::onExtrinsics);
+}
+
+void MonitorSubscriber::extrinsicsV3Handler(const lcm_recv_buf_t* rbuf, const char* channel,
+                                            void* self) {
+  static_cast<MonitorSubscriber*>(self)->onMessage<extrinsics_v3_t>(rbuf, channel,
+                                                                    &MonitorModel::onExtrinsicsV3);
 }
 
 void MonitorSubscriber::statusHandler(const lcm_recv_buf_t* rbuf, const char* channel, void* self) {
-  static_cast<MonitorSubscriber*>(self)->onStatus(rbuf, channel);
+  static_cast<MonitorSubscriber*>(self)->onMessage<status_t>(rbuf, channel,
+                                                             &MonitorModel::onStatus);
 }
 
-void MonitorSubscriber::onExtrinsics(const lcm_recv_buf_t* rbuf, const std::string& channel) {
-  extrinsics_t msg;
+template <typename Message>
+void MonitorSubscriber::onMessage(const lcm_recv_buf_t* rbuf, const std::string& channel,
+                                  bool (MonitorModel::*on)(const std::string&, const Message&,
+                                                           int64_t)) {
+  Message msg;
   const int size = static_cast<int>(std::min<uint32_t>(rbuf->data_size, INT32_MAX));
   if (msg.decode(rbuf->data, 0, size) < 0) {
     model_->onDecodeError(channel);
     return;
   }
-  if (model_->onExtrinsics(channel, msg, now_ns_()) && json_sink_)
-    json_sink_(jsonLine(channel, msg));
-}
-
-void MonitorSubscriber::onStatus(const lcm_recv_buf_t* rbuf, const std::string& channel) {
-  status_t msg;
-  const int size = static_cast<int>(std::min<uint32_t>(rbuf->data_size, INT32_MAX));
-  if (msg.decode(rbuf->data, 0, size) < 0) {
-    model_->onDecodeError(channel);
-    return;
-  }
-  if (model_->onStatus(channel, msg, now_ns_()) && json_sink_) json_sink_(jsonLine(channel, msg));
+  if ((model_->*on)(channel, msg, now_ns_()) && json_sink_) json_sink_(jsonLine(channel, msg));
 }
 
 OnceState onceState(const MonitorModel& model, double elapsed_s, double timeout_s,

@@ -19,6 +19,8 @@ namespace vcalib::monitor {
 
 /// Channel patterns the monitor subscribes to (LCM regexes, implicitly anchored).
 inline constexpr const char* kExtrinsicsChannelRegex = "VCALIB_EXTRINSICS_.*";
+/// extrinsics_v3_t, for the estimate's uncertainty (extrinsics_t has none).
+inline constexpr const char* kExtrinsicsV3ChannelRegex = "VCALIB_EXTRINSICS3_.*";
 inline constexpr const char* kStatusChannelRegex = "VCALIB_STATUS_.*";
 
 /// CLOCK_MONOTONIC, ns (the monitor's receive clock).
@@ -38,8 +40,8 @@ class MonitorSubscriber {
   MonitorSubscriber(const MonitorSubscriber&) = delete;
   MonitorSubscriber& operator=(const MonitorSubscriber&) = delete;
 
-  /// Subscribes to kExtrinsicsChannelRegex and kStatusChannelRegex; false (and *why) if LCM
-  /// refuses.
+  /// Subscribes to kExtrinsicsChannelRegex, kExtrinsicsV3ChannelRegex and kStatusChannelRegex;
+  /// false (and *why) if LCM refuses.
   bool subscribe(std::string* why);
   void setJsonSink(JsonSink sink) { json_sink_ = std::move(sink); }
 
@@ -47,15 +49,19 @@ class MonitorSubscriber {
   // LCM's C API with static trampolines: the C++ member-function subscription trips UBSan's
   // vptr check inside lcm-cpp.hpp (GCC 12), which aborts the sanitizer build.
   static void extrinsicsHandler(const lcm_recv_buf_t* rbuf, const char* channel, void* self);
+  static void extrinsicsV3Handler(const lcm_recv_buf_t* rbuf, const char* channel, void* self);
   static void statusHandler(const lcm_recv_buf_t* rbuf, const char* channel, void* self);
-  void onExtrinsics(const lcm_recv_buf_t* rbuf, const std::string& channel);
-  void onStatus(const lcm_recv_buf_t* rbuf, const std::string& channel);
+  /// Decodes rbuf as Message and hands it to the model's on(); counts a decode error.
+  template <typename Message>
+  void onMessage(const lcm_recv_buf_t* rbuf, const std::string& channel,
+                 bool (MonitorModel::*on)(const std::string&, const Message&, int64_t));
 
   lcm::LCM* lcm_;
   MonitorModel* model_;
   std::function<int64_t()> now_ns_;
   JsonSink json_sink_;
   lcm_subscription_t* extrinsics_sub_ = nullptr;
+  lcm_subscription_t* extrinsics_v3_sub_ = nullptr;
   lcm_subscription_t* status_sub_ = nullptr;
 };
 

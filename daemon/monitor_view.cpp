@@ -57,9 +57,18 @@ std::string dumpLine(const nlohmann::json& j) {
   return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 
-std::string heightText(const extrinsics_t& e) {
+std::string heightText(const extrinsics_t& e, const extrinsics_v3_t* u) {
   if (!e.height_valid || !std::isfinite(e.height_m)) return "unknown (no speed)";
+  if (u && std::isfinite(u->height_std_m))
+    return stringPrintf("%.3f \u00b1 %.3f m", e.height_m, 1.96 * u->height_std_m);
   return stringPrintf("%.3f m", e.height_m);
+}
+
+/// " +1.25 deg", or " +1.25 ± 0.10 deg" with the 95% bound of sigma_deg.
+std::string angleText(double value_deg, const double* sigma_deg) {
+  if (sigma_deg && std::isfinite(*sigma_deg))
+    return stringPrintf("%+7.2f \u00b1 %.2f deg", value_deg, 1.96 * *sigma_deg);
+  return stringPrintf("%+7.2f deg", value_deg);
 }
 
 std::string canAgeText(float can_age_ms) {
@@ -74,6 +83,7 @@ int64_t CameraView::lastHeardNs() const {
   int64_t t = 0;
   if (extrinsics) t = std::max(t, extrinsics_rx_ns);
   if (status) t = std::max(t, status_rx_ns);
+  if (extrinsics_v3) t = std::max(t, extrinsics_v3_rx_ns);
   return t;
 }
 
@@ -87,6 +97,19 @@ bool MonitorModel::onExtrinsics(const std::string& channel, const extrinsics_t& 
   v.extrinsics_rx_ns = rx_ns;
   ++v.extrinsics_count;
   return true;
+}
+
+bool MonitorModel::onExtrinsicsV3(const std::string&, const extrinsics_v3_t& msg, int64_t rx_ns) {
+  if (!filter_.empty() && msg.camera != filter_) return false;
+  CameraView& v = cameras_[msg.camera];
+  v.camera = msg.camera;
+  v.extrinsics_v3 = msg;
+  v.extrinsics_v3_rx_ns = rx_ns;
+  return true;
+}
+
+const extrinsics_v3_t* uncertainty(const CameraView& view) {
+  return view.extrinsics_v3 && view.extrinsics_v3->std_valid ? &*view.extrinsics_v3 : nullptr;
 }
 
 bool MonitorModel::onStatus(const std::string& channel, const status_t& msg, int64_t rx_ns) {
@@ -227,9 +250,12 @@ std::string renderCameraBlock(const CameraView& view, int64_t now_ns, const Rend
 
   if (view.extrinsics) {
     const extrinsics_t& e = *view.extrinsics;
-    lines.push_back(stringPrintf("  angles   yaw %+7.2f deg  pitch %+7.2f deg  roll %+7.2f deg",
-                                 e.yaw_deg, e.pitch_deg, e.roll_deg) +
-                    "   height " + heightText(e));
+    const extrinsics_v3_t* u = uncertainty(view);
+    lines.push_back("  angles   yaw " + angleText(e.yaw_deg, u ? &u->std_deg[0] : nullptr) +
+                    "  pitch " + angleText(e.pitch_deg, u ? &u->std_deg[1] : nullptr) + "  roll " +
+                    angleText(e.roll_deg, u ? &u->std_deg[2] : nullptr) + "   height " +
+                    heightText(e, u) +
+                    (u ? "   (\u00b1: 95%, " + u->filter + " filter)" : std::string()));
     lines.push_back(
         stringPrintf("  spread   yaw %.2f  pitch %.2f  roll %.2f deg  height %.3f m"
                      "   (%d measurements, %d pairs, %lld frames)",
@@ -312,6 +338,8 @@ std::string renderCameraLine(const CameraView& view, int64_t now_ns, double stal
                         e.roll_deg);
     out += e.height_valid && std::isfinite(e.height_m) ? stringPrintf(" height=%.3f", e.height_m)
                                                        : std::string(" height=unknown");
+    if (const extrinsics_v3_t* u = uncertainty(view))
+      out += stringPrintf(" std=%.3f/%.3f/%.3f", u->std_deg[0], u->std_deg[1], u->std_deg[2]);
     out += stringPrintf(" spread=%.2f/%.2f/%.2f drift=%.2f(%s)", e.spread_deg[0], e.spread_deg[1],
                         e.spread_deg[2], e.drift_deg, driftLevelName(e.drift_level).c_str());
   } else {
@@ -337,7 +365,11 @@ std::string renderCameraLine(const CameraView& view, int64_t now_ns, double stal
   return out;
 }
 
-nlohmann::json toJson(const extrinsics_t& m) {
+namespace {
+
+/// The fields every extrinsics version has (extrinsics_t's).
+template <typename Message>
+nlohmann::json extrinsicsJson(const Message& m) {
   nlohmann::json j;
   j["utime"] = m.utime;
   j["camera"] = m.camera;
@@ -367,6 +399,42 @@ nlohmann::json toJson(const extrinsics_t& m) {
   return j;
 }
 
+nlohmann::json observedJson(int8_t status) {
+  switch (status) {
+    case extrinsics_v3_t::OBSERVED_UNKNOWN:
+      return "unknown";
+    case extrinsics_v3_t::OBSERVED_OBSERVING:
+      return "observing";
+    case extrinsics_v3_t::OBSERVED_KNOWN:
+      return "known";
+  }
+  return "unknown(" + std::to_string(status) + ")";
+}
+
+}  // namespace
+
+nlohmann::json toJson(const extrinsics_t& m) {
+  return extrinsicsJson(m);
+}
+
+nlohmann::json toJson(const extrinsics_v3_t& m) {
+  nlohmann::json j = extrinsicsJson(m);
+  j["lever_arm_x_m"] = number(m.lever_arm_x_m);
+  j["lever_arm_std_m"] = number(m.lever_arm_std_m);
+  j["lever_arm_status"] = observedJson(m.lever_arm_status);
+  j["time_offset_ms"] = number(m.time_offset_ms);
+  j["time_offset_std_ms"] = number(m.time_offset_std_ms);
+  j["time_offset_status"] = observedJson(m.time_offset_status);
+  j["time_offset_configured_ms"] = number(m.time_offset_configured_ms);
+  j["pair_rate_deg_s"] = m.pair_rate_valid ? numbers(m.pair_rate_deg_s) : nlohmann::json(nullptr);
+  j["filter"] = m.filter;
+  j["std_valid"] = m.std_valid != 0;
+  j["std_deg"] = numbers(m.std_deg);
+  j["height_std_m"] = number(m.height_std_m);
+  j["covariance"] = numbers(m.covariance);
+  return j;
+}
+
 nlohmann::json toJson(const status_t& m) {
   nlohmann::json j;
   j["utime"] = m.utime;
@@ -390,6 +458,10 @@ nlohmann::json toJson(const status_t& m) {
 
 std::string jsonLine(const std::string& channel, const extrinsics_t& msg) {
   return dumpLine({{"channel", channel}, {"type", "vcalib.extrinsics_t"}, {"msg", toJson(msg)}});
+}
+
+std::string jsonLine(const std::string& channel, const extrinsics_v3_t& msg) {
+  return dumpLine({{"channel", channel}, {"type", "vcalib.extrinsics_v3_t"}, {"msg", toJson(msg)}});
 }
 
 std::string jsonLine(const std::string& channel, const status_t& msg) {

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "vcalib/extrinsics_t.hpp"
+#include "vcalib/extrinsics_v3_t.hpp"
 #include "vcalib/status_t.hpp"
 
 namespace vcalib::monitor {
@@ -22,10 +23,13 @@ struct CameraView {
   std::string extrinsics_channel;          ///< the channel it came on
   int64_t extrinsics_rx_ns = 0;            ///< when it arrived, monitor clock, ns
   int64_t extrinsics_count = 0;            ///< extrinsics messages received
-  std::optional<status_t> status;          ///< newest status message
-  std::string status_channel;              ///< the channel it came on
-  int64_t status_rx_ns = 0;                ///< when it arrived, monitor clock, ns
-  int64_t status_count = 0;                ///< status messages received
+  /// Newest extrinsics_v3_t (a daemon that publishes it): the estimate's uncertainty.
+  std::optional<extrinsics_v3_t> extrinsics_v3;
+  int64_t extrinsics_v3_rx_ns = 0;  ///< when it arrived, monitor clock, ns
+  std::optional<status_t> status;   ///< newest status message
+  std::string status_channel;       ///< the channel it came on
+  int64_t status_rx_ns = 0;         ///< when it arrived, monitor clock, ns
+  int64_t status_count = 0;         ///< status messages received
 
   /// Receive time of the newest message of either kind (0 when none).
   int64_t lastHeardNs() const;
@@ -39,6 +43,8 @@ class MonitorModel {
 
   /// Stores msg as the newest extrinsics of msg.camera; false if the filter drops it.
   bool onExtrinsics(const std::string& channel, const extrinsics_t& msg, int64_t rx_ns);
+  /// Stores msg as the newest extrinsics_v3_t of msg.camera; false if the filter drops it.
+  bool onExtrinsicsV3(const std::string& channel, const extrinsics_v3_t& msg, int64_t rx_ns);
   /// Stores msg as the newest status of msg.camera; false if the filter drops it.
   bool onStatus(const std::string& channel, const status_t& msg, int64_t rx_ns);
   /// Counts a message that could not be decoded on a subscribed channel.
@@ -85,8 +91,12 @@ bool isStale(const CameraView& view, int64_t now_ns, double stale_after_s);
 /// rejected messages); empty when healthy.
 std::vector<std::string> healthIssues(const CameraView& view, int64_t now_ns, double stale_after_s);
 
-/// A multi-line block for one camera (status, progress, angles, height, spread, drift, health,
-/// frame rate, drops, CAN age, gated %, CPU %, last update age).
+/// The newest extrinsics_v3_t of view when it carries an uncertainty (std_valid), else nullptr.
+const extrinsics_v3_t* uncertainty(const CameraView& view);
+
+/// A multi-line block for one camera (status, progress, angles and height with their 95% bounds
+/// when extrinsics_v3_t carries them, spread, drift, health, frame rate, drops, CAN age, gated %,
+/// CPU %, last update age).
 std::string renderCameraBlock(const CameraView& view, int64_t now_ns, const RenderOptions& opts);
 /// The whole screen: a header and one block per camera (or a hint when nothing arrived).
 /// With opts.redraw it starts with cursor-home and clears old text, for in-place redraw.
@@ -97,9 +107,12 @@ std::string renderCameraLine(const CameraView& view, int64_t now_ns, double stal
 /// Every field of the message as JSON; height_m is null when height_valid is false, NaN
 /// values become null, rejections become an object {reason: count}.
 nlohmann::json toJson(const extrinsics_t& msg);
+/// As toJson(extrinsics_t), plus v2's and v3's fields.
+nlohmann::json toJson(const extrinsics_v3_t& msg);
 nlohmann::json toJson(const status_t& msg);
 /// One JSON line (no newline): {"channel": ..., "type": "vcalib.extrinsics_t", "msg": {...}}.
 std::string jsonLine(const std::string& channel, const extrinsics_t& msg);
+std::string jsonLine(const std::string& channel, const extrinsics_v3_t& msg);
 std::string jsonLine(const std::string& channel, const status_t& msg);
 
 }  // namespace vcalib::monitor

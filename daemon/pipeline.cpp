@@ -119,6 +119,7 @@ ExtrinsicsExtras Pipeline::extras() const {
   e.rejections = gateRejections();
   e.time_offset = time_offset_.estimate();
   e.time_offset_configured_ms = 1e-6 * static_cast<double>(options_.vehicle_time_offset_ns);
+  e.filter = options_.filter;
   return e;
 }
 

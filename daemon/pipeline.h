@@ -27,6 +27,7 @@ inline constexpr int64_t kMaxVehicleTimeOffsetNs = 1'000'000'000;
 struct PipelineOptions {
   std::string camera;  ///< camera name (messages, state file)
   std::string method = "vcalib";
+  std::string filter = "paper003";  ///< the calibrator's recursive filter (estimator.filter)
   Mounting nominal;  ///< nominal mounting (stored in the state file and checked on restore)
   GateOptions gating;
   VehicleBufferOptions vehicle_buffer;

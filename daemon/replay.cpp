@@ -288,9 +288,7 @@ bool replayImpl(const ReplayOptions& a, Failure* failure) {
 
   std::unique_ptr<LcmPublisher> lcm;
   if (!a.lcm_log.empty()) {
-    lcm = std::make_unique<LcmPublisher>(
-        "file://" + a.lcm_log + "?mode=w", config.output.extrinsics_channel,
-        config.output.status_channel, config.output.extrinsics_v2_channel);
+    lcm = std::make_unique<LcmPublisher>("file://" + a.lcm_log + "?mode=w", config.output.channels);
     if (!lcm->open(&why)) FAIL_WITH(73, why);
   }
   if (!a.viz_dir.empty()) std::filesystem::create_directories(a.viz_dir);
@@ -318,8 +316,7 @@ bool replayImpl(const ReplayOptions& a, Failure* failure) {
         timeline.push_back(timelineEntry(cal, static_cast<double>(frame.t_ns) * 1e-9));
         if (lcm) {
           const ExtrinsicsExtras extras = pipeline->extras();
-          lcm->publishExtrinsics(toExtrinsicsMessage(cal, extras));
-          lcm->publishExtrinsicsV2(toExtrinsicsV2Message(cal, extras));
+          lcm->publishCalibration(cal, extras);
         }
         if (frame.t_ns >= next_publish_ns) next_publish_ns += publish_period_ns;
         if (next_publish_ns <= frame.t_ns) next_publish_ns = frame.t_ns + publish_period_ns;
@@ -412,8 +409,7 @@ bool replayImpl(const ReplayOptions& a, Failure* failure) {
   // The final state, as vcalibd publishes it when it stops: the log ends with the result.
   if (lcm) {
     const ExtrinsicsExtras extras = pipeline->extras();
-    lcm->publishExtrinsics(toExtrinsicsMessage(cal, extras));
-    lcm->publishExtrinsicsV2(toExtrinsicsV2Message(cal, extras));
+    lcm->publishCalibration(cal, extras);
   }
   RunTiming timing;
   timing.wall_s = wall_s;

@@ -89,6 +89,7 @@ json resultJson(const Pipeline& p, const std::vector<TimelineEntry>& timeline,
   j["stopped_reason"] = outcome.complete ? json(nullptr) : json(outcome.stopped_reason);
   j["spread_deg"] = vector3(c.spread_deg);
   j["height_spread_m"] = c.height_spread_m;
+  j["filter"] = p.extras().filter;
   addUncertainty(c.std_deg, c.height_std_m, c.covariance, &j);
   j["gate_rejections"] = p.gateRejections();
   j["estimator_rejections"] = c.rejections;

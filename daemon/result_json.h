@@ -28,9 +28,10 @@ struct RunOutcome {
 TimelineEntry timelineEntry(const Calibration& calibration, double t_s);
 
 /// The result JSON: status, R_e, mount_ypr_deg, height_m, t_c, frames, frame_pairs_used,
-/// measurements, spread_deg, timeline, rejections (gates and estimator), drift, lever arm, time
-/// offset (t_can = t_frame + offset), timing, and the outcome: complete, stopped_reason (null
-/// when complete), frames_dropped (docs/architecture.md "Result JSON").
+/// measurements, spread_deg, filter, std_deg, height_std_m, covariance, timeline, rejections (gates
+/// and estimator), drift, lever arm, time offset (t_can = t_frame + offset), timing, and the
+/// outcome: complete, stopped_reason (null when complete), frames_dropped (docs/architecture.md
+/// "Result JSON").
 nlohmann::json resultJson(const Pipeline& pipeline, const std::vector<TimelineEntry>& timeline,
                           const RunTiming& timing, const RunOutcome& outcome = {});
 

@@ -185,9 +185,7 @@ int Daemon::setUp() {
         break;
     }
   }
-  lcm_ = std::make_unique<LcmPublisher>(config_.output.lcm_url, config_.output.extrinsics_channel,
-                                        config_.output.status_channel,
-                                        config_.output.extrinsics_v2_channel);
+  lcm_ = std::make_unique<LcmPublisher>(config_.output.lcm_url, config_.output.channels);
   if (!lcm_->open(&why)) {
     VCALIB_LOG_ERROR(kLog, "%s", why.c_str());
     return 69;
@@ -451,8 +449,7 @@ void Daemon::publish(int64_t now_ns) {
     h.summary = summary(cal, n.frame_pairs_used, snap.drift_level);
   }
   last_publish_ns_ = now_ns;
-  lcm_->publishExtrinsics(toExtrinsicsMessage(cal, extras));
-  lcm_->publishExtrinsicsV2(toExtrinsicsV2Message(cal, extras));
+  lcm_->publishCalibration(cal, extras);
   h.t_ns = now_ns;
   h.camera = config_.camera.name;
   h.camera_state = sim_ ? (capture_done_ ? SourceState::kEndOfStream : SourceState::kStreaming)
@@ -538,7 +535,7 @@ int Daemon::run() {
   notifier_.notify("READY=1");
   VCALIB_LOG_NOTICE(kLog, "camera %s running: %s, publishing on %s at %.1f Hz",
                     config_.camera.name.c_str(), lcm_->url().c_str(),
-                    config_.output.extrinsics_channel.c_str(), config_.output.publish_rate_hz);
+                    config_.output.channels.extrinsics.c_str(), config_.output.publish_rate_hz);
 
   uint64_t watchdog_usec = 0;
   const bool watchdog = sd_watchdog_enabled(0, &watchdog_usec) > 0;

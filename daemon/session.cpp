@@ -69,6 +69,7 @@ std::unique_ptr<Pipeline> makePipeline(const DaemonConfig& config, const CameraM
   PipelineOptions o;
   o.camera = config.camera.name;
   o.method = config.method;
+  o.filter = toString(config.estimator.filter);
   o.nominal = config.nominal;
   o.gating = config.gating;
   o.vehicle_time_offset_ns = config.vehicle.time_offset_ns;

@@ -18,6 +18,7 @@ namespace {
 
 constexpr int kShift = 4;  // sub-pixel bits for cv drawing
 constexpr double kShiftScale = 1 << kShift;
+constexpr double kZ95 = 1.959964;  // two-sided 95% quantile of the normal distribution
 
 bool finite(const Eigen::Vector2d& p) {
   return std::isfinite(p.x()) && std::isfinite(p.y());
@@ -245,10 +246,12 @@ cv::Mat drawPairViz(const Frame& cur, const PairDiagnostics& diag, const Calibra
                                      : stringPrintf("height unknown (lanes drawn for %.2f m)",
                                                     opt.assumed_height_m),
                         white}});
-      lines.push_back({{stringPrintf("spread %.2f %.2f %.2f deg  measurements %lld",
-                                     cal.spread_deg.x(), cal.spread_deg.y(), cal.spread_deg.z(),
-                                     static_cast<long long>(cal.measurements)),
-                        white}});
+      const bool interval = cal.std_deg.allFinite();
+      const Eigen::Vector3d band = interval ? Eigen::Vector3d(kZ95 * cal.std_deg) : cal.spread_deg;
+      lines.push_back(
+          {{stringPrintf("%s %.2f %.2f %.2f deg  measurements %lld", interval ? "95% +-" : "spread",
+                         band.x(), band.y(), band.z(), static_cast<long long>(cal.measurements)),
+            white}});
       lines.push_back(
           {{diag.measurement_ok
                 ? std::string("pair: measurement accepted")
@@ -454,7 +457,12 @@ cv::Mat drawConvergencePlot(const std::vector<TimelineEntry>& timeline,
       lx += 24 + cv::getTextSize(label, font, 0.45, 1, &base).width + 18;
     };
     legend("estimate", cv::Scalar(0, 0, 0), false);
-    legend("+- spread", cv::Scalar(200, 200, 200), true);
+    // The band: the 95% interval of a filter with an uncertainty (IEKF), else the measurements'
+    // spread (paper003).
+    const bool intervals =
+        std::any_of(timeline.begin(), timeline.end(),
+                    [](const TimelineEntry& e) { return e.std_deg.allFinite(); });
+    legend(intervals ? "95% interval" : "+- spread", cv::Scalar(200, 200, 200), true);
     if (opt.reference) {
       dashedLine(img, {static_cast<double>(lx), ly - 4.0}, {lx + 18.0, ly - 4.0},
                  cv::Scalar(80, 80, 80));
@@ -489,12 +497,14 @@ cv::Mat drawConvergencePlot(const std::vector<TimelineEntry>& timeline,
     for (const TimelineEntry& e : timeline) {
       t.push_back(e.t_s - origin);
       const double angles[3] = {e.mount.yaw_deg, e.mount.pitch_deg, e.mount.roll_deg};
+      const bool interval = e.std_deg.allFinite();
       for (int k = 0; k < 3; ++k) {
         series[k].value.push_back(angles[k]);
-        series[k].spread.push_back(e.spread_deg[k]);
+        series[k].spread.push_back(interval ? kZ95 * e.std_deg[k] : e.spread_deg[k]);
       }
       series[3].value.push_back(e.height_m ? *e.height_m : std::nan(""));
-      series[3].spread.push_back(0.0);
+      series[3].spread.push_back(interval && std::isfinite(e.height_std_m) ? kZ95 * e.height_std_m
+                                                                           : 0.0);
     }
     if (opt.reference) {
       series[0].reference = opt.reference->angles.yaw_deg;

@@ -62,7 +62,8 @@ struct ConvergencePlotOptions {
   bool isValid(std::string* why) const;
 };
 
-/// Yaw, pitch, roll (each with its +-spread band) and height against time in seconds from the
+/// Yaw, pitch, roll and height (each with its band: the 95% interval where the filter has an
+/// uncertainty (IEKF), else the measurements' +-spread) against time in seconds from the
 /// start (ConvergencePlotOptions::t_origin_s), one panel each, with axes, ticks, labels, a legend
 /// and the status as a coloured strip. Never throws.
 cv::Mat drawConvergencePlot(const std::vector<TimelineEntry>& timeline,

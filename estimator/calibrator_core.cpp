@@ -2,8 +2,10 @@
 #include "estimator/calibrator_core.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Geometry>
@@ -15,6 +17,7 @@ constexpr double kDeg = M_PI / 180.0;
 constexpr size_t kMaxRecent = 4096;    // memory bound of the drift buffer, whatever the frame rate
 constexpr size_t kDeviationRing = 64;  // IEKF: latest deviations kept to restart after a drift
 constexpr double kCusumClip = 1.5;     // IEKF drift: most one pair adds to a CUSUM, in sigmas
+constexpr size_t kDriftConfirmPairs = 20;  // IEKF drift: fewest deviations a decision's median has
 
 bool fail(std::string* why, const std::string& text) {
   if (why) *why = text;
@@ -311,42 +314,57 @@ void CalibratorCore::detectDriftIekf(const IekfFilter::Result& r) {
   // the AR(1) mean, sigma sqrt((1 + rho) / (1 - rho)).
   const double dt = last ? 1e-9 * static_cast<double>(calibration_.t_ns - *last) : 1e3;
   const Eigen::Vector4d tau = iekf_.bodyTimeConstantS();
-  bool drift = false;
+  Eigen::Vector4d half_threshold;  // half the drift threshold per axis (rad, and a fraction)
+  half_threshold << Eigen::Vector3d::Constant(0.5 * options_.drift_threshold_deg * kDeg),
+      0.5 * options_.drift_height_threshold_frac;
+  std::array<bool, 4> alarm{};
   int window = 0;
   for (int k = 0; k < 4; ++k) {
     if (k == 3 && !r.height_observed) continue;
     const double rho = tau(k) > 0.0 && dt > 0.0 ? std::min(std::exp(-dt / tau(k)), 0.99) : 0.0;
     const double sigma = r.deviation_sigma(k) * std::sqrt((1.0 + rho) / (1.0 - rho));
-    const double kappa =
-        0.5 * (k < 3 ? options_.drift_threshold_deg * kDeg : options_.drift_height_threshold_frac) /
-        sigma;
+    const double kappa = half_threshold(k) / sigma;
     // One outlier adds at most kCusumClip (a decision needs threshold / clip of them).
     const double u = std::clamp(r.deviation(k) / sigma, -kappa - kCusumClip, kappa + kCusumClip);
     cusum_hi_(k) = std::max(0.0, cusum_hi_(k) + u - kappa);
     cusum_lo_(k) = std::max(0.0, cusum_lo_(k) - u - kappa);
     cusum_hi_n_(k) = cusum_hi_(k) > 0.0 ? cusum_hi_n_(k) + 1 : 0;
     cusum_lo_n_(k) = cusum_lo_(k) > 0.0 ? cusum_lo_n_(k) + 1 : 0;
-    if (cusum_hi_(k) > options_.drift_cusum_threshold) {
-      drift = true;
-      window = std::max(window, cusum_hi_n_(k));
-    }
-    if (cusum_lo_(k) > options_.drift_cusum_threshold) {
-      drift = true;
-      window = std::max(window, cusum_lo_n_(k));
+    for (const auto& [sum, n] :
+         {std::pair(cusum_hi_(k), cusum_hi_n_(k)), std::pair(cusum_lo_(k), cusum_lo_n_(k))}) {
+      if (sum <= options_.drift_cusum_threshold) continue;
+      alarm[static_cast<size_t>(k)] = true;
+      window = std::max(window, n);
     }
   }
-  if (!drift) return;
+  if (std::none_of(alarm.begin(), alarm.end(), [](bool a) { return a; })) return;
+  // The median of the newest deviations (robust: a run of outliers moves the CUSUM, not it).
+  auto newestMedian = [&](size_t count) {
+    const size_t size = deviations_.size(), n = std::min(std::max<size_t>(count, 1), size);
+    const size_t newest = (deviations_next_ + size - 1) % size;
+    Eigen::Vector4d med;
+    for (int k = 0; k < 4; ++k) {
+      scratch_.clear();
+      for (size_t i = 0; i < n; ++i) scratch_.push_back(deviations_[(newest + size - i) % size](k));
+      med(k) = median(scratch_);
+    }
+    return med;
+  };
+  // Confirmed only when the median of at least kDriftConfirmPairs newest deviations is beyond half
+  // the threshold on an alarming axis: a CUSUM driven up by a run of outliers falls back to zero.
+  const Eigen::Vector4d confirm =
+      newestMedian(std::max<size_t>(static_cast<size_t>(window), kDriftConfirmPairs));
+  bool confirmed = false;
+  for (int k = 0; k < 4; ++k)
+    confirmed =
+        confirmed || (alarm[static_cast<size_t>(k)] && std::abs(confirm(k)) >= half_threshold(k));
+  if (!confirmed) {
+    for (int k = 0; k < 4; ++k)
+      if (alarm[static_cast<size_t>(k)]) cusum_hi_(k) = cusum_lo_(k) = 0.0;
+    return;
+  }
   // Restart at the median of the deviations since the CUSUM started rising.
-  const size_t n = std::min<size_t>(static_cast<size_t>(std::max(window, 1)), deviations_.size());
-  Eigen::Vector4d med;
-  for (int k = 0; k < 4; ++k) {
-    scratch_.clear();
-    for (size_t i = 0; i < n; ++i) {
-      const size_t newest = (deviations_next_ + deviations_.size() - 1) % deviations_.size();
-      scratch_.push_back(deviations_[(newest + deviations_.size() - i) % deviations_.size()](k));
-    }
-    med(k) = median(scratch_);
-  }
+  const Eigen::Vector4d med = newestMedian(static_cast<size_t>(window));
   const double h = iekf_.heightM() * (iekf_.heightKnown() ? 1.0 + med(3) : 1.0);
   iekf_.restartAt(iekf_.psi() + med.head<3>(), h);
   lever_arm_.reset();  // a remount moves the fit's yaw offset

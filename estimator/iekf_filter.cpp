@@ -195,14 +195,15 @@ void IekfFilter::bootstrap() {
   // Start at the median of the pairs' own values, spread as the initial uncertainty, then feed
   // the same pairs (with their features) through the filter.
   std::vector<double> v;
-  Eigen::Vector3d psi;
+  Eigen::Vector3d psi, scatter;
   for (int k = 0; k < 3; ++k) {
     v.clear();
     for (const IekfPair& p : bootstrap_) v.push_back(p.psi(k));
     psi(k) = median(&v);
     for (double& e : v) e = std::abs(e - psi(k));
+    scatter(k) = std::max(options_.body_min_sigma_deg * kDeg, 1.4826 * median(&v));
     // The robust scatter of a few pairs, doubled: they may have looked calm by chance.
-    body_sigma_(k) = std::max(options_.body_min_sigma_deg * kDeg, 2.0 * 1.4826 * median(&v));
+    body_sigma_(k) = 2.0 * scatter(k);
   }
   v.clear();
   for (const IekfPair& p : bootstrap_)
@@ -214,6 +215,9 @@ void IekfFilter::bootstrap() {
   features.swap(bootstrap_features_);
   restartAt(psi, h);
   for (size_t i = 0; i < pairs.size(); ++i) {
+    // Only the pairs near the median: under the initial uncertainty an outlier would move the
+    // estimate most of its way, and the gate would then lock the good pairs out.
+    if (((pairs[i].psi - psi).array().abs() > 3.0 * scatter.array()).any()) continue;
     IekfPair p = pairs[i];
     p.features = features[i].empty() ? nullptr : &features[i];
     predict(p.t_ns);
@@ -264,12 +268,15 @@ IekfFilter::Result IekfFilter::updateWithFeatures(const IekfPair& pair) {
     b.setZero();
     z_lin = z;
     int used = 0, gated = 0;
-    auto add = [&](const Eigen::Matrix<double, 1, kDim + 1>& A, double g, double var) {
+    // gate: leave the constraint out beyond feature_gate_sigma (features; a pair-level
+    // measurement is the pair's whole evidence, which only the pair gate judges).
+    auto add = [&](const Eigen::Matrix<double, 1, kDim + 1>& A, double g, double var,
+                   bool gate = true) {
       if (!(var > 0) || !std::isfinite(g) || !A.allFinite()) {
         ++gated;
         return;
       }
-      if (g * g > gate2 * var) {
+      if (gate && g * g > gate2 * var) {
         ++gated;
         return;
       }
@@ -333,14 +340,14 @@ IekfFilter::Result IekfFilter::updateWithFeatures(const IekfPair& pair) {
         Eigen::Matrix<double, 1, kDim + 1> A = Eigen::Matrix<double, 1, kDim + 1>::Zero();
         A(kPsi + k) = 1.0;
         A(kNu + k) = 1.0;
-        add(A, z(kPsi + k) + z(kNu + k) - pair.psi(k), s * s);
+        add(A, z(kPsi + k) + z(kNu + k) - pair.psi(k), s * s, false);
       }
       if (pair.height_m) {
         Eigen::Matrix<double, 1, kDim + 1> A = Eigen::Matrix<double, 1, kDim + 1>::Zero();
         A(kH) = 1.0 + z(kNuH);
         A(kNuH) = z(kH);
         const double sh = options_.pair_height_sigma_frac * x_(kH);
-        add(A, z(kH) * (1.0 + z(kNuH)) - *pair.height_m, sh * sh);
+        add(A, z(kH) * (1.0 + z(kNuH)) - *pair.height_m, sh * sh, false);
       }
     }
     r.features_used = used;
@@ -429,8 +436,10 @@ IekfFilter::Result IekfFilter::finish(const IekfPair& pair, const Local& z,
   if (rank == 0 || d2 > chiSquareQuantile(rank, pair_gate_z_)) {
     r.verdict = Verdict::kRejected;
     r.reason = "filter_innovation_gate";
-    // So many pairs in a row disagree that the estimate, not the pairs, is wrong (it converged
-    // too early or too far): give the mounting its initial uncertainty back, keep the value.
+    // So many pairs disagree that the estimate, not the pairs, is wrong (it converged too early
+    // or too far): give the mounting its initial uncertainty back, keep the value. Accepted pairs
+    // count down by two, so that the odd outlier that agrees with a wrong estimate does not
+    // keep it locked in.
     if (++gated_in_row_ >= options_.max_gated_in_row) {
       restartAt(x_.head<3>(), x_(kH));
       gated_in_row_ = 0;
@@ -438,7 +447,7 @@ IekfFilter::Result IekfFilter::finish(const IekfPair& pair, const Local& z,
     }
     return r;
   }
-  gated_in_row_ = 0;
+  gated_in_row_ = std::max(0, gated_in_row_ - 2);
   x_ = z.head<kDim>();
   P_ = 0.5 * (P_post.topLeftCorner<kDim, kDim>() + P_post.topLeftCorner<kDim, kDim>().transpose());
   if (height_observed) height_known_ = true;

@@ -42,8 +42,9 @@ struct IekfOptions {
   double feature_gate_sigma = 4.0;
   /// A pair whose joint innovation exceeds this chi-square probability is rejected whole.
   double pair_gate_probability = 0.999;
-  /// After this many pairs in a row rejected by that gate, the estimate gets its initial
-  /// uncertainty back (it is the estimate that is wrong, e.g. converged on a bad start).
+  /// When this many pairs are rejected by that gate, in a row or with few accepted between them
+  /// (each accepted pair counts two down), the estimate gets its initial uncertainty back (it is
+  /// the estimate that is wrong, e.g. converged on a bad start).
   int max_gated_in_row = 30;
   /// Pair-level measurements without features (synthetic streams): 1-sigma per axis and height.
   double pair_sigma_deg = 0.3;
@@ -149,8 +150,8 @@ class IekfFilter {
   Vector x_ = Vector::Zero();
   Matrix P_ = Matrix::Identity();
   std::optional<int64_t> last_t_ns_;
-  double last_rho_ = 0.0;
-  int gated_in_row_ = 0;  // the body nuisance's correlation over the last prediction
+  double last_rho_ = 0.0;  // the body nuisance's correlation over the last prediction
+  int gated_in_row_ = 0;   // gated pairs, less two per accepted one (max_gated_in_row)
   Eigen::Vector4d body_sigma_;
   std::vector<IekfPair> bootstrap_;               // pair-level values (features dropped)
   std::vector<PairFeatures> bootstrap_features_;  // their features, fed after the bootstrap

@@ -68,7 +68,7 @@ int32_t clampToInt32(int64_t v) {
   return static_cast<int32_t>(v);
 }
 
-/// The fields extrinsics_t and extrinsics_v2_t share (same names, same meaning).
+/// The fields extrinsics_t, extrinsics_v2_t and extrinsics_v3_t share (same names, same meaning).
 template <typename Message>
 void fillExtrinsics(const Calibration& c, const ExtrinsicsExtras& extras, Message* out) {
   Message& m = *out;
@@ -116,19 +116,12 @@ void fillExtrinsics(const Calibration& c, const ExtrinsicsExtras& extras, Messag
   }
 }
 
-}  // namespace
-
-extrinsics_t toExtrinsicsMessage(const Calibration& c, const ExtrinsicsExtras& extras) {
-  extrinsics_t m;
-  fillExtrinsics(c, extras, &m);
-  return m;
-}
-
-extrinsics_v2_t toExtrinsicsV2Message(const Calibration& c, const ExtrinsicsExtras& extras) {
+/// The fields extrinsics_v2_t adds to extrinsics_t (extrinsics_v3_t has them too).
+template <typename Message>
+void fillExtrinsicsV2(const Calibration& c, const ExtrinsicsExtras& extras, Message* out) {
   constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
   constexpr double kRadToDeg = 180.0 / M_PI;
-  extrinsics_v2_t m;
-  fillExtrinsics(c, extras, &m);
+  Message& m = *out;
   const bool lever_known = c.lever_arm.status != ObservedStatus::kUnknown;
   m.lever_arm_x_m = lever_known ? c.lever_arm.x_m : kNaN;
   m.lever_arm_std_m = lever_known ? c.lever_arm.std_m : kNaN;
@@ -143,6 +136,38 @@ extrinsics_v2_t toExtrinsicsV2Message(const Calibration& c, const ExtrinsicsExtr
   for (int i = 0; i < 3; ++i)
     m.pair_rate_deg_s[i] =
         c.pair_rotation.valid ? c.pair_rotation.rate_v_rad_s[i] * kRadToDeg : kNaN;
+}
+
+}  // namespace
+
+extrinsics_t toExtrinsicsMessage(const Calibration& c, const ExtrinsicsExtras& extras) {
+  extrinsics_t m;
+  fillExtrinsics(c, extras, &m);
+  return m;
+}
+
+extrinsics_v2_t toExtrinsicsV2Message(const Calibration& c, const ExtrinsicsExtras& extras) {
+  extrinsics_v2_t m;
+  fillExtrinsics(c, extras, &m);
+  fillExtrinsicsV2(c, extras, &m);
+  return m;
+}
+
+extrinsics_v3_t toExtrinsicsV3Message(const Calibration& c, const ExtrinsicsExtras& extras) {
+  constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  extrinsics_v3_t m;
+  fillExtrinsics(c, extras, &m);
+  fillExtrinsicsV2(c, extras, &m);
+  m.filter = extras.filter;
+  m.std_valid = c.std_deg.allFinite() && (c.std_deg.array() >= 0.0).all();
+  const bool height_std = m.std_valid && c.height_m && std::isfinite(c.height_std_m);
+  for (int i = 0; i < 3; ++i) m.std_deg[i] = m.std_valid ? c.std_deg[i] : kNaN;
+  m.height_std_m = height_std ? c.height_std_m : kNaN;
+  for (int r = 0; r < 4; ++r)
+    for (int col = 0; col < 4; ++col) {
+      const bool known = m.std_valid && ((r < 3 && col < 3) || height_std);
+      m.covariance[4 * r + col] = known ? c.covariance(r, col) : kNaN;
+    }
   return m;
 }
 

@@ -11,6 +11,7 @@
 #include "estimator/time_offset.h"
 #include "vcalib/extrinsics_t.hpp"
 #include "vcalib/extrinsics_v2_t.hpp"
+#include "vcalib/extrinsics_v3_t.hpp"
 #include "vcalib/status_t.hpp"
 
 namespace vcalib {
@@ -33,6 +34,7 @@ struct ExtrinsicsExtras {
   /// Camera-to-CAN time offset estimated by the daemon (t_can = t_frame + offset).
   TimeOffsetEstimate time_offset;
   double time_offset_configured_ms = 0.0;  ///< the configuration's fixed offset, ms
+  std::string filter = "paper003";         ///< the recursive filter (estimator.filter)
 };
 
 /// Builds vcalib.extrinsics_t. R_VtoC is the single source of truth: the quaternion (w >= 0) and
@@ -44,6 +46,14 @@ extrinsics_t toExtrinsicsMessage(const Calibration& calibration, const Extrinsic
 /// the lever arm, the time offset and the newest pair's visual body rates (deg/s). Values whose
 /// status is unknown (and the rates of a pair without a rotation) are NaN.
 extrinsics_v2_t toExtrinsicsV2Message(const Calibration& calibration,
+                                      const ExtrinsicsExtras& extras);
+
+/// Builds vcalib.extrinsics_v3_t: every field of toExtrinsicsV2Message with the same values, plus
+/// the filter's name and the estimate's uncertainty. std_valid is false, and the std and
+/// covariance NaN, when the calibration has no finite uncertainty (the paper003 filter, or before
+/// the filter starts); height_std_m is NaN (and the covariance's height row and column) without a
+/// height.
+extrinsics_v3_t toExtrinsicsV3Message(const Calibration& calibration,
                                       const ExtrinsicsExtras& extras);
 
 /// vcalib.extrinsics_v2_t.OBSERVED_* for an observed status.

@@ -1,9 +1,11 @@
-// LcmPublisher: publishes vcalib.extrinsics_t, extrinsics_v2_t and status_t on configurable LCM
-// channels.
+// LcmPublisher: publishes vcalib.extrinsics_t, extrinsics_v2_t, extrinsics_v3_t and status_t on
+// configurable LCM channels.
 #include "drivers/output/lcm_publisher.h"
 
 #include <cctype>
 #include <cerrno>
+#include <iterator>
+#include <utility>
 #include <vector>
 
 #include <lcm/lcm-cpp.hpp>
@@ -23,23 +25,30 @@ std::string defaultChannel(std::string_view kind, std::string_view camera) {
   return out;
 }
 
-bool LcmOutputOptions::isValid(std::string* why) const {
-  auto fail = [&](const std::string& msg) {
-    if (why) *why = "lcm: " + msg;
-    return false;
-  };
-  if (!url.empty() && url.rfind("udpm://", 0) != 0 && url.rfind("memq://", 0) != 0 &&
-      url.rfind("file://", 0) != 0)
-    return fail(
-        "'url' must be empty (LCM's default) or start with udpm://, memq:// or file://, got '" +
-        url + "'");
-  if (!extrinsics_channel.empty() && extrinsics_channel == status_channel)
-    return fail("'extrinsics_channel' and 'status_channel' must differ");
-  if (!extrinsics_v2_channel.empty() &&
-      (extrinsics_v2_channel == extrinsics_channel || extrinsics_v2_channel == status_channel))
-    return fail(
-        "'extrinsics_v2_channel' must differ from 'extrinsics_channel' and 'status_channel'");
-  return true;
+LcmChannels LcmChannels::withDefaults(std::string_view camera) const {
+  LcmChannels c = *this;
+  if (c.extrinsics.empty()) c.extrinsics = defaultChannel("EXTRINSICS", camera);
+  if (c.status.empty()) c.status = defaultChannel("STATUS", camera);
+  if (c.extrinsics_v2.empty()) c.extrinsics_v2 = defaultChannel("EXTRINSICS2", camera);
+  if (c.extrinsics_v3.empty()) c.extrinsics_v3 = defaultChannel("EXTRINSICS3", camera);
+  return c;
+}
+
+std::string LcmChannels::problem(std::string* key) const {
+  const std::pair<const char*, const std::string*> named[] = {
+      {"extrinsics_channel", &extrinsics},
+      {"status_channel", &status},
+      {"extrinsics_v2_channel", &extrinsics_v2},
+      {"extrinsics_v3_channel", &extrinsics_v3}};
+  for (size_t i = 0; i < std::size(named); ++i) {
+    if (key) *key = named[i].first;
+    if (named[i].second->empty()) return std::string("'") + named[i].first + "' is empty";
+    for (size_t j = 0; j < i; ++j)
+      if (*named[i].second == *named[j].second)
+        return std::string("'") + named[j].first + "' and '" + named[i].first +
+               "' must differ (both are '" + *named[i].second + "')";
+  }
+  return "";
 }
 
 std::string lcmCreateFailureMessage(const std::string& url) {
@@ -65,22 +74,10 @@ std::string lcmCreateFailureMessage(const std::string& url) {
   return msg;
 }
 
-LcmPublisher::LcmPublisher(std::string url, std::string extrinsics_channel,
-                           std::string status_channel, std::string extrinsics_v2_channel)
+LcmPublisher::LcmPublisher(std::string url, LcmChannels channels)
     : url_(std::move(url)),
-      extrinsics_channel_(std::move(extrinsics_channel)),
-      status_channel_(std::move(status_channel)),
-      extrinsics_v2_channel_(std::move(extrinsics_v2_channel)),
+      channels_(std::move(channels)),
       log_prefix_("lcm " + (url_.empty() ? std::string("default") : url_)) {}
-
-LcmPublisher::LcmPublisher(const LcmOutputOptions& options, std::string_view camera)
-    : LcmPublisher(options.url,
-                   options.extrinsics_channel.empty() ? defaultChannel("EXTRINSICS", camera)
-                                                      : options.extrinsics_channel,
-                   options.status_channel.empty() ? defaultChannel("STATUS", camera)
-                                                  : options.status_channel,
-                   options.extrinsics_v2_channel.empty() ? defaultChannel("EXTRINSICS2", camera)
-                                                         : options.extrinsics_v2_channel) {}
 
 LcmPublisher::~LcmPublisher() {
   close();
@@ -88,16 +85,8 @@ LcmPublisher::~LcmPublisher() {
 
 bool LcmPublisher::open(std::string* why) {
   if (state_ == State::kOpen) return true;
-  if (extrinsics_channel_.empty() || status_channel_.empty() || extrinsics_v2_channel_.empty()) {
-    if (why) *why = "lcm: the extrinsics, extrinsics v2 and status channel names must not be empty";
-    return false;
-  }
-  if (extrinsics_channel_ == status_channel_ || extrinsics_v2_channel_ == extrinsics_channel_ ||
-      extrinsics_v2_channel_ == status_channel_) {
-    if (why)
-      *why = "lcm: the extrinsics ('" + extrinsics_channel_ + "'), extrinsics v2 ('" +
-             extrinsics_v2_channel_ + "') and status ('" + status_channel_ +
-             "') channels must differ";
+  if (const std::string problem = channels_.problem(); !problem.empty()) {
+    if (why) *why = "lcm: " + problem;
     return false;
   }
   auto lcm = std::make_unique<lcm::LCM>(url_);
@@ -107,8 +96,9 @@ bool LcmPublisher::open(std::string* why) {
   }
   lcm_ = std::move(lcm);
   state_ = State::kOpen;
-  VCALIB_LOG_INFO(log_prefix_, "publishing on %s, %s and %s", extrinsics_channel_.c_str(),
-                  extrinsics_v2_channel_.c_str(), status_channel_.c_str());
+  VCALIB_LOG_INFO(log_prefix_, "publishing on %s, %s, %s and %s", channels_.extrinsics.c_str(),
+                  channels_.extrinsics_v2.c_str(), channels_.extrinsics_v3.c_str(),
+                  channels_.status.c_str());
   return true;
 }
 
@@ -154,16 +144,28 @@ bool rejectionArraysConsistent(const Message& msg) {
 
 int LcmPublisher::publishExtrinsics(const extrinsics_t& msg) {
   if (!rejectionArraysConsistent(msg)) return -EINVAL;
-  return publishMessage(extrinsics_channel_, msg);
+  return publishMessage(channels_.extrinsics, msg);
 }
 
 int LcmPublisher::publishExtrinsicsV2(const extrinsics_v2_t& msg) {
   if (!rejectionArraysConsistent(msg)) return -EINVAL;
-  return publishMessage(extrinsics_v2_channel_, msg);
+  return publishMessage(channels_.extrinsics_v2, msg);
+}
+
+int LcmPublisher::publishExtrinsicsV3(const extrinsics_v3_t& msg) {
+  if (!rejectionArraysConsistent(msg)) return -EINVAL;
+  return publishMessage(channels_.extrinsics_v3, msg);
+}
+
+int LcmPublisher::publishCalibration(const Calibration& c, const ExtrinsicsExtras& extras) {
+  const int rc1 = publishExtrinsics(toExtrinsicsMessage(c, extras));
+  const int rc2 = publishExtrinsicsV2(toExtrinsicsV2Message(c, extras));
+  const int rc3 = publishExtrinsicsV3(toExtrinsicsV3Message(c, extras));
+  return rc1 != 0 ? rc1 : rc2 != 0 ? rc2 : rc3;
 }
 
 int LcmPublisher::publishStatus(const status_t& msg) {
-  return publishMessage(status_channel_, msg);
+  return publishMessage(channels_.status, msg);
 }
 
 }  // namespace vcalib

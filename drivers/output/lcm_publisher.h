@@ -1,5 +1,5 @@
-// LcmPublisher: publishes vcalib.extrinsics_t, extrinsics_v2_t and status_t on configurable LCM
-// channels.
+// LcmPublisher: publishes vcalib.extrinsics_t, extrinsics_v2_t, extrinsics_v3_t and status_t on
+// configurable LCM channels.
 #pragma once
 
 #include <cstdint>
@@ -7,8 +7,10 @@
 #include <string>
 #include <string_view>
 
+#include "drivers/output/lcm_messages.h"
 #include "vcalib/extrinsics_t.hpp"
 #include "vcalib/extrinsics_v2_t.hpp"
+#include "vcalib/extrinsics_v3_t.hpp"
 #include "vcalib/status_t.hpp"
 
 namespace lcm {
@@ -22,16 +24,20 @@ namespace vcalib {
 /// "VCALIB_EXTRINSICS_FRONT_LEFT".
 std::string defaultChannel(std::string_view kind, std::string_view camera);
 
-/// The LCM output as configured; empty fields take the defaults.
-struct LcmOutputOptions {
-  std::string url;                 ///< "" = LCM's default (udpm://239.255.76.67:7667?ttl=0)
-  std::string extrinsics_channel;  ///< "" = defaultChannel("EXTRINSICS", camera)
-  std::string status_channel;      ///< "" = defaultChannel("STATUS", camera)
-  /// "" = defaultChannel("EXTRINSICS2", camera) (not "EXTRINSICS_V2": subscribers of
-  /// "VCALIB_EXTRINSICS_.*" expect extrinsics_t on every channel that regex matches)
-  std::string extrinsics_v2_channel;
-  /// Checks the URL's provider (udpm://, memq://, file://) and that set channels differ.
-  bool isValid(std::string* why) const;
+/// The LCM channels of one camera's outputs. The extrinsics versions are on channels named
+/// EXTRINSICS, EXTRINSICS2, EXTRINSICS3 (not EXTRINSICS_V2: subscribers of "VCALIB_EXTRINSICS_.*"
+/// expect extrinsics_t on every channel that regex matches).
+struct LcmChannels {
+  std::string extrinsics;     ///< vcalib.extrinsics_t, default VCALIB_EXTRINSICS_<CAMERA>
+  std::string status;         ///< vcalib.status_t, default VCALIB_STATUS_<CAMERA>
+  std::string extrinsics_v2;  ///< vcalib.extrinsics_v2_t, default VCALIB_EXTRINSICS2_<CAMERA>
+  std::string extrinsics_v3;  ///< vcalib.extrinsics_v3_t, default VCALIB_EXTRINSICS3_<CAMERA>
+
+  /// A copy with camera's default channel (defaultChannel) wherever a name is empty.
+  LcmChannels withDefaults(std::string_view camera) const;
+  /// "" when every name is set and all differ; otherwise the problem, naming the channels by
+  /// their configuration keys (output.<kind>_channel), with *key (if given) the one at fault.
+  std::string problem(std::string* key = nullptr) const;
 };
 
 /// The text explaining why lcm_create failed for url and how to fix it (shown to the user).
@@ -45,16 +51,13 @@ class LcmPublisher {
 
   /// url: an LCM provider URL ("" = LCM's default, udpm://239.255.76.67:7667?ttl=0); also
   /// memq:// (in-process) and file://PATH?mode=w (an LCM log file).
-  LcmPublisher(std::string url, std::string extrinsics_channel, std::string status_channel,
-               std::string extrinsics_v2_channel);
-  /// From configuration, with the default channels of camera where the options leave them empty.
-  LcmPublisher(const LcmOutputOptions& options, std::string_view camera);
+  LcmPublisher(std::string url, LcmChannels channels);
   ~LcmPublisher();
   LcmPublisher(const LcmPublisher&) = delete;
   LcmPublisher& operator=(const LcmPublisher&) = delete;
 
-  /// Creates the LCM instance. false with *why set (naming the URL, and for UDP multicast the
-  /// route it needs and the exact fix) on failure.
+  /// Creates the LCM instance. false with *why set on failure: the channels' problem, or the URL
+  /// and, for UDP multicast, the route it needs and the exact fix.
   bool open(std::string* why);
   void close();
   State state() const { return state_; }
@@ -63,14 +66,16 @@ class LcmPublisher {
   /// num_rejections does not match the array sizes (extrinsics messages).
   int publishExtrinsics(const extrinsics_t& msg);
   int publishExtrinsicsV2(const extrinsics_v2_t& msg);
+  int publishExtrinsicsV3(const extrinsics_v3_t& msg);
+  /// Publishes the calibration in every extrinsics version (extrinsics_t, _v2_t, _v3_t, built by
+  /// lcm_messages.h), each on its channel; the first error, or 0.
+  int publishCalibration(const Calibration& calibration, const ExtrinsicsExtras& extras);
   int publishStatus(const status_t& msg);
 
   /// The LCM instance (for in-process subscribers and tests); nullptr when closed.
   lcm::LCM* handle() { return lcm_.get(); }
   const std::string& url() const { return url_; }
-  const std::string& extrinsicsChannel() const { return extrinsics_channel_; }
-  const std::string& statusChannel() const { return status_channel_; }
-  const std::string& extrinsicsV2Channel() const { return extrinsics_v2_channel_; }
+  const LcmChannels& channels() const { return channels_; }
   /// Messages LCM failed to send since construction.
   int64_t publishErrors() const { return publish_errors_; }
 
@@ -81,9 +86,7 @@ class LcmPublisher {
   int publishMessage(const std::string& channel, const Message& msg);
 
   std::string url_;
-  std::string extrinsics_channel_;
-  std::string status_channel_;
-  std::string extrinsics_v2_channel_;
+  LcmChannels channels_;
   std::string log_prefix_;
   std::unique_ptr<lcm::LCM> lcm_;
   State state_ = State::kClosed;

@@ -13,7 +13,7 @@ Python module. The log format is read here: each event is a big-endian header (s
 length int32), then the channel name and the message bytes.
 
 Each message is decoded by its fingerprint (its first 8 bytes, as lcm-spy does); on the default
-vcalib channels (VCALIB_EXTRINSICS_*, VCALIB_EXTRINSICS2_*, VCALIB_STATUS_*) the fingerprint
+vcalib channels (VCALIB_EXTRINSICS_*, VCALIB_EXTRINSICS2_*, VCALIB_EXTRINSICS3_*, VCALIB_STATUS_*) the fingerprint
 must be that of the channel's type, and every decoded message must encode back to the same
 bytes. Exit status: 0 when every vcalib message decoded, 1 when one did not or the file is not
 an LCM log, 2 on a usage error.
@@ -31,8 +31,9 @@ HEADER = struct.Struct(">IqqII")  # sync, event number, timestamp (us), channel 
 MAX_CHANNEL_LEN = 63  # LCM_MAX_CHANNEL_NAME_LENGTH
 
 # Default channel prefixes of vcalibd and the type each carries (docs/operations.md, "LCM").
-# EXTRINSICS2 first: VCALIB_EXTRINSICS_ does not match it, but keep the longer prefix first.
+# EXTRINSICS2/3 first: VCALIB_EXTRINSICS_ does not match them, but keep the longer prefixes first.
 CHANNEL_TYPES = [
+    ("VCALIB_EXTRINSICS3_", "extrinsics_v3_t"),
     ("VCALIB_EXTRINSICS2_", "extrinsics_v2_t"),
     ("VCALIB_EXTRINSICS_", "extrinsics_t"),
     ("VCALIB_STATUS_", "status_t"),
@@ -131,17 +132,19 @@ def name_of(names, value):
 
 def summary_line(type_name, msg):
     """One readable line for a decoded message."""
-    if type_name in ("extrinsics_t", "extrinsics_v2_t"):
+    if type_name in ("extrinsics_t", "extrinsics_v2_t", "extrinsics_v3_t"):
         height = "%.3f m" % msg.height_m if msg.height_valid else "unknown"
         line = ("%-13s yaw %8.4f  pitch %8.4f  roll %8.4f deg  height %s  meas %d  pairs %d  "
                 "frames %d  drift %.3f deg %s"
                 % (name_of(STATUS_NAMES, msg.status), msg.yaw_deg, msg.pitch_deg, msg.roll_deg,
                    height, msg.measurements, msg.frame_pairs_used, msg.frames, msg.drift_deg,
                    name_of(DRIFT_NAMES, msg.drift_level)))
-        if type_name == "extrinsics_v2_t":
+        if type_name != "extrinsics_t":
             line += "  lever arm %s  time offset %s" % (
                 observed(msg.lever_arm_x_m, msg.lever_arm_std_m, msg.lever_arm_status, "m"),
                 observed(msg.time_offset_ms, msg.time_offset_std_ms, msg.time_offset_status, "ms"))
+        if type_name == "extrinsics_v3_t":
+            line += "  %s filter, 1-sigma %s" % (msg.filter, sigmas(msg))
         return line
     if type_name == "status_t":
         return ("camera %s  vehicle %s  %.1f fps  frames %d (dropped %d, queue %d)  CAN %d frames, "
@@ -158,6 +161,15 @@ def observed(value, std, status, unit):
     if not math.isfinite(value):
         return name
     return "%.3f +- %.3f %s (%s)" % (value, std, unit, name)
+
+
+def sigmas(msg):
+    """The v3 message's 1-sigmas, or what it says instead."""
+    if not msg.std_valid:
+        return "none (%s)" % ("the paper003 filter has no uncertainty" if msg.filter == "paper003"
+                              else "not started")
+    height = " height %.4f m" % msg.height_std_m if math.isfinite(msg.height_std_m) else ""
+    return "yaw %.4f pitch %.4f roll %.4f deg%s" % (tuple(msg.std_deg) + (height,))
 
 
 def print_final(channel, type_name, msg):
@@ -177,13 +189,20 @@ def print_final(channel, type_name, msg):
     print("  drift             %.4f deg (%s)" % (msg.drift_deg, name_of(DRIFT_NAMES, msg.drift_level)))
     rejections = ", ".join("%s %d" % rc for rc in zip(msg.rejection_reason, msg.rejection_count))
     print("  rejections        %s" % (rejections or "none"))
-    if type_name == "extrinsics_v2_t":
+    if type_name != "extrinsics_t":
         print("  lever arm         %s" % observed(msg.lever_arm_x_m, msg.lever_arm_std_m, msg.lever_arm_status, "m"))
         print("  time offset       %s (t_can = t_frame + offset; configured %.1f ms)"
               % (observed(msg.time_offset_ms, msg.time_offset_std_ms, msg.time_offset_status, "ms"),
                  msg.time_offset_configured_ms))
         rates = ("%.3f %.3f %.3f deg/s" % tuple(msg.pair_rate_deg_s)) if msg.pair_rate_valid else "not valid"
         print("  pair rates        roll/pitch/yaw %s" % rates)
+    if type_name == "extrinsics_v3_t":
+        print("  filter            %s" % msg.filter)
+        print("  1-sigma           %s" % sigmas(msg))
+        if msg.std_valid:
+            for r in range(4):
+                print("  %s %11.4g %11.4g %11.4g %11.4g" % ("covariance        " if r == 0 else " " * 18,
+                                                           *msg.covariance[4 * r:4 * r + 4]))
 
 
 def main(argv):

@@ -35,9 +35,11 @@ public class LcmSpyTypesSmoke {
     String[][] channels = {
       {"VCALIB_EXTRINSICS_" + suffix, "vcalib.extrinsics_t"},
       {"VCALIB_EXTRINSICS2_" + suffix, "vcalib.extrinsics_v2_t"},
+      {"VCALIB_EXTRINSICS3_" + suffix, "vcalib.extrinsics_v3_t"},
     };
     // The types are not on the JVM's class path (-cp): only lcm-spy's $CLASSPATH scan finds them.
-    for (String type : new String[] {"vcalib.extrinsics_t", "vcalib.extrinsics_v2_t", "vcalib.status_t"}) {
+    for (String type : new String[] {"vcalib.extrinsics_t", "vcalib.extrinsics_v2_t", "vcalib.extrinsics_v3_t",
+                                      "vcalib.status_t"}) {
       try {
         Class.forName(type, true, db.getClass().getClassLoader());
         check(false, type + " is on the JVM's -cp: the test must find it through $CLASSPATH only");
@@ -46,6 +48,7 @@ public class LcmSpyTypesSmoke {
     }
     List<Object> v1 = new ArrayList<>();
     List<Object> v2 = new ArrayList<>();
+    List<Object> v3 = new ArrayList<>();
     Log log = new Log(logPath, "r");
     int events = 0;
     try {
@@ -73,24 +76,28 @@ public class LcmSpyTypesSmoke {
         Object msg = cls.getConstructor(java.io.DataInput.class)
                          .newInstance(new DataInputStream(new ByteArrayInputStream(ev.data)));
         check(camera.equals(field(msg, "camera")), "event " + ev.eventNumber + ": camera " + field(msg, "camera"));
-        (cls.getName().endsWith("v2_t") ? v2 : v1).add(msg);
+        (cls.getName().endsWith("v3_t") ? v3 : cls.getName().endsWith("v2_t") ? v2 : v1).add(msg);
       }
     } finally {
       log.close();
     }
     check(v1.size() >= 3, v1.size() + " extrinsics_t messages");
-    check(v1.size() == v2.size(), v1.size() + " extrinsics_t but " + v2.size() + " extrinsics_v2_t messages");
-    for (int i = 0; i < Math.min(v1.size(), v2.size()); i++) {
+    check(v1.size() == v2.size() && v1.size() == v3.size(),
+          v1.size() + " extrinsics_t, " + v2.size() + " extrinsics_v2_t, " + v3.size() + " extrinsics_v3_t messages");
+    for (int i = 0; i < Math.min(v1.size(), Math.min(v2.size(), v3.size())); i++) {
       for (String f : new String[] {"utime", "status", "yaw_deg", "pitch_deg", "roll_deg", "height_m", "measurements"}) {
-        check(field(v1.get(i), f).equals(field(v2.get(i), f)),
-              "message " + i + ": extrinsics_t." + f + " " + field(v1.get(i), f) + ", extrinsics_v2_t " + field(v2.get(i), f));
+        check(field(v1.get(i), f).equals(field(v2.get(i), f)) && field(v1.get(i), f).equals(field(v3.get(i), f)),
+              "message " + i + ": extrinsics_t." + f + " " + field(v1.get(i), f) + ", extrinsics_v2_t " + field(v2.get(i), f)
+                  + ", extrinsics_v3_t " + field(v3.get(i), f));
       }
+      check(field(v2.get(i), "lever_arm_status").equals(field(v3.get(i), "lever_arm_status")),
+            "message " + i + ": lever_arm_status differs between v2 and v3");
     }
-    if (!v2.isEmpty()) {
-      Object last = v2.get(v2.size() - 1);
-      System.out.printf("java: %d events, %d extrinsics_t + %d extrinsics_v2_t; last: status %s yaw %.4f pitch %.4f roll %.4f deg height %.4f m%n",
-                        events, v1.size(), v2.size(), field(last, "status"), field(last, "yaw_deg"),
-                        field(last, "pitch_deg"), field(last, "roll_deg"), field(last, "height_m"));
+    if (!v3.isEmpty()) {
+      Object last = v3.get(v3.size() - 1);
+      System.out.printf("java: %d events, %d extrinsics_t + %d extrinsics_v2_t + %d extrinsics_v3_t; last: status %s yaw %.4f pitch %.4f roll %.4f deg height %.4f m, %s filter%n",
+                        events, v1.size(), v2.size(), v3.size(), field(last, "status"), field(last, "yaw_deg"),
+                        field(last, "pitch_deg"), field(last, "roll_deg"), field(last, "height_m"), field(last, "filter"));
     }
     System.out.println(failures == 0 ? "OK" : "FAILED: " + failures + " checks");
     System.exit(failures == 0 ? 0 : 1);

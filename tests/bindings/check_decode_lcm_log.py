@@ -65,10 +65,11 @@ def by_type(msgs, type_name):
 
 
 def check_common(msgs, camera):
-    """Channels, types and the two extrinsics types agreeing; returns (v1, v2) message bodies."""
+    """Channels, types and the three extrinsics types agreeing; returns (v1, v2, v3) message bodies."""
     suffix = camera.upper()
     want = {"VCALIB_EXTRINSICS_" + suffix: "vcalib.extrinsics_t",
             "VCALIB_EXTRINSICS2_" + suffix: "vcalib.extrinsics_v2_t",
+            "VCALIB_EXTRINSICS3_" + suffix: "vcalib.extrinsics_v3_t",
             "VCALIB_STATUS_" + suffix: "vcalib.status_t"}
     for m in msgs:
         check(want.get(m["channel"]) == m["type"], "event %d: %s on channel %s" % (m["event"], m["type"], m["channel"]))
@@ -77,11 +78,15 @@ def check_common(msgs, camera):
           "event numbers not consecutive: %s" % events[:20])
     v1 = [m["msg"] for m in by_type(msgs, "vcalib.extrinsics_t")]
     v2 = [m["msg"] for m in by_type(msgs, "vcalib.extrinsics_v2_t")]
+    v3 = [m["msg"] for m in by_type(msgs, "vcalib.extrinsics_v3_t")]
     check(len(v1) >= 3, "%d extrinsics_t messages, expected at least 3" % len(v1))
-    check(len(v1) == len(v2), "%d extrinsics_t but %d extrinsics_v2_t messages" % (len(v1), len(v2)))
-    for i, (a, b) in enumerate(zip(v1, v2)):
+    check(len(v1) == len(v2) == len(v3), "%d extrinsics_t, %d extrinsics_v2_t, %d extrinsics_v3_t messages"
+          % (len(v1), len(v2), len(v3)))
+    for i, (a, b, c) in enumerate(zip(v1, v2, v3)):
         for f in SHARED:
             check(a[f] == b[f], "message %d: extrinsics_t.%s = %r, extrinsics_v2_t.%s = %r" % (i, f, a[f], f, b[f]))
+        for f in b:  # v3 starts with every field of v2
+            check(b[f] == c[f], "message %d: extrinsics_v2_t.%s = %r, extrinsics_v3_t.%s = %r" % (i, f, b[f], f, c[f]))
     for i, m in enumerate(v1):
         check(m["camera"] == camera, "message %d: camera %r, expected %r" % (i, m["camera"], camera))
         q = m["q_VtoC"]
@@ -90,7 +95,7 @@ def check_common(msgs, camera):
         check(m["num_rejections"] == len(m["rejection_reason"]) == len(m["rejection_count"]),
               "message %d: %d rejections, %d reasons, %d counts" % (
                   i, m["num_rejections"], len(m["rejection_reason"]), len(m["rejection_count"])))
-    return v1, v2
+    return v1, v2, v3
 
 
 def rotation(q):
@@ -100,12 +105,12 @@ def rotation(q):
             2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]
 
 
-def check_against_result(v1, v2, result):
+def check_against_result(v1, v2, v3, result):
     timeline = result["timeline"]
     # One timeline entry per published update, the last the final state (published at the end).
     check(len(v1) == len(timeline),
           "%d extrinsics messages, the result's timeline has %d entries" % (len(v1), len(timeline)))
-    for i, (m, m2, e) in enumerate(zip(v1, v2, timeline)):
+    for i, (m, m2, m3, e) in enumerate(zip(v1, v2, v3, timeline)):
         # utime: the newest frame used, truncated to us (0 before the first); t: the frame published at.
         lag_us = e["t"] * 1e6 - m["utime"]
         check(0 <= lag_us < 1 if m["frame_pairs_used"] > 0 else m["utime"] == 0,
@@ -121,6 +126,10 @@ def check_against_result(v1, v2, result):
         check(OBSERVED[m2["lever_arm_status"]] == e["lever_arm_status"],
               "message %d: lever arm %s, timeline %s" % (i, OBSERVED[m2["lever_arm_status"]], e["lever_arm_status"]))
         check(near(m2["lever_arm_x_m"], e["lever_arm_x_m"], 1e-12), "message %d: lever arm %r m, timeline %r" % (i, m2["lever_arm_x_m"], e["lever_arm_x_m"]))
+        std = m3["std_deg"] if m3["std_valid"] else None
+        check(m3["filter"] == result["filter"] and (std == e["std_deg"] if std is None or e["std_deg"] is None
+                                                    else near_all(std, e["std_deg"], 1e-12)),
+              "message %d: %s filter, std %r, timeline %r" % (i, m3["filter"], std, e["std_deg"]))
     # The final extrinsics: the last message is the result's final state.
     last, last2 = v1[-1], v2[-1]
     R = [x for row in result["R_e"] for x in row]
@@ -139,9 +148,9 @@ def check_against_result(v1, v2, result):
     check(last["frames"] == result["frames"], "final frames %d, result %d" % (last["frames"], result["frames"]))
     check(OBSERVED[last2["time_offset_status"]] == result["time_offset_status"],
           "final time offset %s, result %s" % (OBSERVED[last2["time_offset_status"]], result["time_offset_status"]))
-    print("%d extrinsics_t + %d extrinsics_v2_t messages = %d timeline entries; final %s yaw %.4f pitch %.4f "
-          "roll %.4f deg height %.4f m, as in the result JSON"
-          % (len(v1), len(v2), len(timeline), STATUS[last["status"]], last["yaw_deg"], last["pitch_deg"],
+    print("%d extrinsics_t + %d extrinsics_v2_t + %d extrinsics_v3_t messages = %d timeline entries; final %s "
+          "yaw %.4f pitch %.4f roll %.4f deg height %.4f m, as in the result JSON"
+          % (len(v1), len(v2), len(v3), len(timeline), STATUS[last["status"]], last["yaw_deg"], last["pitch_deg"],
              last["roll_deg"], last["height_m"]))
 
 
@@ -203,12 +212,13 @@ def main():
     check(rc == 0, "example exited %d on %s" % (rc, log))
     check(len(msgs) > 0, "no message decoded from %s" % log)
     if msgs:
-        v1, v2 = check_common(msgs, camera)
+        v1, v2, v3 = check_common(msgs, camera)
         statuses = [m["msg"] for m in by_type(msgs, "vcalib.status_t")]
         if mode == "replay":
             check(not statuses, "vcalib replay publishes no status_t, found %d" % len(statuses))
-            check(len(msgs) == len(v1) + len(v2), "%d messages, %d of them extrinsics" % (len(msgs), len(v1) + len(v2)))
-            check_against_result(v1, v2, json.load(open(result_path)))
+            n_extrinsics = len(v1) + len(v2) + len(v3)
+            check(len(msgs) == n_extrinsics, "%d messages, %d of them extrinsics" % (len(msgs), n_extrinsics))
+            check_against_result(v1, v2, v3, json.load(open(result_path)))
             damaged_copies(example, types_dir, log, len(msgs))
         else:
             check(len(statuses) >= 1, "no status_t message in the vcalibd log")
@@ -224,11 +234,11 @@ def main():
             last = v1[-1]
             check(last["frames"] <= 5 * 30 + 1 and last["measurements"] > 0,
                   "final extrinsics: %d frames, %d measurements" % (last["frames"], last["measurements"]))
-            print("%d extrinsics_t, %d extrinsics_v2_t, %d status_t messages; last status: %s"
-                  % (len(v1), len(v2), len(statuses), statuses[-1]["summary"]))
+            print("%d extrinsics_t, %d extrinsics_v2_t, %d extrinsics_v3_t, %d status_t messages; last status: %s"
+                  % (len(v1), len(v2), len(v3), len(statuses), statuses[-1]["summary"]))
         # The text output a person reads: a line per message and the final extrinsics.
         rc, text, err = run_text(example, types_dir, log)
-        check(rc == 0 and "final extrinsics_v2_t on VCALIB_EXTRINSICS2_%s" % camera.upper() in text
+        check(rc == 0 and "final extrinsics_v3_t on VCALIB_EXTRINSICS3_%s" % camera.upper() in text
               and text.count("\n") >= len(msgs), "text output: exit %d, stderr %r, %d lines" % (rc, err, text.count("\n")))
     print("FAILED: %d checks" % len(failures) if failures else "OK")
     sys.exit(1 if failures else 0)

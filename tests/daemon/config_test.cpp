@@ -36,9 +36,10 @@ TEST(Config, MinimalSimConfigGetsDefaults) {
   EXPECT_DOUBLE_EQ(c.nominal.height_m, 1.4);
   EXPECT_EQ(c.vehicle.source, VehicleConfig::Source::kSim);
   EXPECT_EQ(c.vehicle.signals.speed_signals.size(), 4u);  // the simulated car's mapping
-  EXPECT_EQ(c.output.extrinsics_channel, "VCALIB_EXTRINSICS_FRONT");
-  EXPECT_EQ(c.output.status_channel, "VCALIB_STATUS_FRONT");
-  EXPECT_EQ(c.output.extrinsics_v2_channel, "VCALIB_EXTRINSICS2_FRONT");
+  EXPECT_EQ(c.output.channels.extrinsics, "VCALIB_EXTRINSICS_FRONT");
+  EXPECT_EQ(c.output.channels.status, "VCALIB_STATUS_FRONT");
+  EXPECT_EQ(c.output.channels.extrinsics_v2, "VCALIB_EXTRINSICS2_FRONT");
+  EXPECT_EQ(c.output.channels.extrinsics_v3, "VCALIB_EXTRINSICS3_FRONT");
   EXPECT_DOUBLE_EQ(c.output.publish_rate_hz, 4.0);
   EXPECT_TRUE(c.state.directory.empty());
   EXPECT_FALSE(c.drift_reference.has_value());
@@ -126,8 +127,8 @@ log_level: debug
   EXPECT_EQ(c.estimator.min_measurements, 100);
   ASSERT_TRUE(c.drift_reference.has_value());
   EXPECT_NEAR(rotationAngleDeg(*c.drift_reference, rotationFromMounting({0, 1, 0})), 0.0, 1e-9);
-  EXPECT_EQ(c.output.status_channel, "MY_STATUS");
-  EXPECT_EQ(c.output.extrinsics_channel, "VCALIB_EXTRINSICS_FRONT_LEFT");
+  EXPECT_EQ(c.output.channels.status, "MY_STATUS");
+  EXPECT_EQ(c.output.channels.extrinsics, "VCALIB_EXTRINSICS_FRONT_LEFT");
   EXPECT_EQ(c.gpio.calibrated.line_offset, 17);
   EXPECT_EQ(c.gpio.drift_alarm.line_name, "CAM_ALARM");
   EXPECT_TRUE(c.gpio.drift_alarm.active_low);
@@ -240,6 +241,19 @@ TEST(Config, EveryValueIsChecked) {
       {"drift: {reference: {pitch_deg: 100}}", "drift.reference.pitch_deg: must be in"},
       {"output: {lcm_url: \"tcp://x\"}", "output.lcm_url: unknown LCM provider"},
       {"output: {publish_rate_hz: 0}", "output.publish_rate_hz: must be in"},
+      {"output: {extrinsics_v3_channel: VCALIB_STATUS_FRONT}",
+       "output.extrinsics_v3_channel: 'status_channel' and 'extrinsics_v3_channel' must differ "
+       "(both are 'VCALIB_STATUS_FRONT')"},
+      {"estimator: {filter: kalman}",
+       "estimator.filter: unknown filter \"kalman\" (iekf, paper003)"},
+      {"estimator: {iekf: {road_sigma_px: -1}}", "estimator.iekf.road_sigma_px: must be >= 0"},
+      {"estimator: {iekf: {pair_gate_probability: 1}}",
+       "estimator.iekf.pair_gate_probability: must be in (0.5, 1)"},
+      {"estimator: {iekf: {initial_sigma_deg: 45}}",
+       "estimator.iekf.initial_sigma_deg: must be in (0, 30]"},
+      {"estimator: {iekf: {body_time_constant_s: -2}}",
+       "estimator.iekf.body_time_constant_s: must be >= 0"},
+      {"estimator: {iekf: {gate: 3}}", "estimator.iekf.gate: unknown key"},
       {"state: {save_interval_s: 0.1}", "state.save_interval_s: must be >= 1"},
       {"gpio: {calibrated: {line: 3}}", "gpio.calibrated.chip: required"},
       {"gpio: {calibrated: {chip: gpiochip0}}", "gpio.calibrated.line: required"},

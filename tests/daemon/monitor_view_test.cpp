@@ -223,6 +223,51 @@ TEST(RenderCameraBlock, ShowsEveryFieldATechnicianNeeds) {
   EXPECT_TRUE(contains(coloured, "\x1b[33mcalibrating\x1b[0m")) << coloured;
 }
 
+// An extrinsics_v3_t with makeExtrinsics' values and the IEKF's 1-sigmas.
+extrinsics_v3_t makeExtrinsicsV3(const std::string& camera) {
+  const extrinsics_t e = makeExtrinsics(camera);
+  extrinsics_v3_t m{};
+  m.utime = e.utime;
+  m.camera = camera;
+  m.yaw_deg = e.yaw_deg;
+  m.num_rejections = 0;
+  m.lever_arm_x_m = m.lever_arm_std_m = m.time_offset_ms = m.time_offset_std_ms =
+      std::numeric_limits<double>::quiet_NaN();
+  m.filter = "iekf";
+  m.std_valid = true;
+  m.std_deg[0] = 0.05;
+  m.std_deg[1] = 0.04;
+  m.std_deg[2] = 0.2;
+  m.height_std_m = 0.008;
+  for (int i = 0; i < 16; ++i) m.covariance[i] = i % 5 == 0 ? 0.01 : 0.0;
+  return m;
+}
+
+// GIVEN a camera whose daemon publishes extrinsics_v3_t with the IEKF's uncertainty
+// WHEN drawn THEN the angles and the height carry their 95% bounds (1.96 sigma) and the filter;
+//   without an uncertainty (paper003) the block is as before
+TEST(RenderCameraBlock, ShowsThe95PercentBoundsOfExtrinsicsV3) {
+  CameraView view;
+  view.camera = "front";
+  view.extrinsics = makeExtrinsics("front");
+  view.extrinsics_v3 = makeExtrinsicsV3("front");
+  view.extrinsics_rx_ns = view.extrinsics_v3_rx_ns = 100 * kSecond;
+  const std::string text = renderCameraBlock(view, 100 * kSecond, RenderOptions{});
+  for (const char* needle : {"yaw   +1.25 \u00b1 0.10 deg", "pitch   +5.50 \u00b1 0.08 deg",
+                             "roll   -0.75 \u00b1 0.39 deg", "height 1.402 \u00b1 0.016 m",
+                             "(\u00b1: 95%, iekf filter)"})
+    EXPECT_TRUE(contains(text, needle)) << "missing '" << needle << "' in\n" << text;
+  EXPECT_TRUE(contains(renderCameraLine(view, 100 * kSecond, 2.0), " std=0.050/0.040/0.200 "));
+
+  view.extrinsics_v3->filter = "paper003";
+  view.extrinsics_v3->std_valid = false;
+  EXPECT_EQ(uncertainty(view), nullptr);
+  const std::string plain = renderCameraBlock(view, 100 * kSecond, RenderOptions{});
+  EXPECT_TRUE(contains(plain, "yaw   +1.25 deg  pitch")) << plain;
+  EXPECT_FALSE(contains(plain, "\u00b1")) << plain;
+  EXPECT_FALSE(contains(renderCameraLine(view, 100 * kSecond, 2.0), "std="));
+}
+
 TEST(RenderSnapshot, EmptyModelNamesTheUrlAndTheMulticastRoute) {
   MonitorModel model;
   RenderOptions opts;
@@ -372,6 +417,26 @@ TEST(MonitorSubscriber, DecodesRegexChannelsThroughMemq) {
   EXPECT_EQ(nlohmann::json::parse(lines[1])["msg"]["frame_rate_hz"].get<double>(),
             static_cast<double>(29.9f));
   EXPECT_EQ(onceState(model, 1.0, 3.0, 1.0), OnceState::kDone);
+
+  // extrinsics_v3_t on its own channel (which VCALIB_EXTRINSICS_.* does not match).
+  const extrinsics_v3_t v3 = makeExtrinsicsV3("front");
+  ASSERT_EQ(lcm.publish("VCALIB_EXTRINSICS3_FRONT", &v3), 0);
+  while (lcm.handleTimeout(100) > 0) {
+  }
+  EXPECT_EQ(model.decodeErrors(), 2);
+  const CameraView& with_v3 = model.cameras().at("front");
+  ASSERT_TRUE(with_v3.extrinsics_v3.has_value());
+  ASSERT_NE(uncertainty(with_v3), nullptr);
+  EXPECT_DOUBLE_EQ(uncertainty(with_v3)->std_deg[2], 0.2);
+  EXPECT_EQ(with_v3.extrinsics_count, 1);  // extrinsics_t messages only
+  ASSERT_EQ(lines.size(), 3u);
+  const nlohmann::json j = nlohmann::json::parse(lines[2]);
+  EXPECT_EQ(j["type"], "vcalib.extrinsics_v3_t");
+  EXPECT_EQ(j["msg"]["filter"], "iekf");
+  EXPECT_EQ(j["msg"]["std_deg"][1].get<double>(), 0.04);
+  EXPECT_TRUE(j["msg"]["lever_arm_x_m"].is_null());
+  EXPECT_EQ(j["msg"]["lever_arm_status"], "unknown");
+  EXPECT_EQ(j["msg"]["covariance"].size(), 16u);
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -40,16 +41,23 @@ output: {lcm_url: "memq://", publish_rate_hz: 4}
 using test::readJson;
 using test::resultRotation;
 
-// The extrinsics_t and extrinsics_v2_t messages of an LCM log, each from its own channel.
-void readExtrinsicsLog(const std::string& path, const OutputConfig& output,
-                       std::vector<extrinsics_t>* v1, std::vector<extrinsics_v2_t>* v2) {
+// The extrinsics_t, extrinsics_v2_t and extrinsics_v3_t messages of an LCM log, each from its
+// own channel.
+struct ExtrinsicsLog {
+  std::vector<extrinsics_t> v1;
+  std::vector<extrinsics_v2_t> v2;
+  std::vector<extrinsics_v3_t> v3;
+};
+void readExtrinsicsLog(const std::string& path, const LcmChannels& channels, ExtrinsicsLog* out) {
   lcm::LogFile log(path, "r");
   ASSERT_TRUE(log.good()) << path;
   while (const lcm::LogEvent* ev = log.readNextEvent()) {
-    if (ev->channel == output.extrinsics_channel) {
-      ASSERT_EQ(v1->emplace_back().decode(ev->data, 0, ev->datalen), ev->datalen);
-    } else if (ev->channel == output.extrinsics_v2_channel) {
-      ASSERT_EQ(v2->emplace_back().decode(ev->data, 0, ev->datalen), ev->datalen);
+    if (ev->channel == channels.extrinsics) {
+      ASSERT_EQ(out->v1.emplace_back().decode(ev->data, 0, ev->datalen), ev->datalen);
+    } else if (ev->channel == channels.extrinsics_v2) {
+      ASSERT_EQ(out->v2.emplace_back().decode(ev->data, 0, ev->datalen), ev->datalen);
+    } else if (ev->channel == channels.extrinsics_v3) {
+      ASSERT_EQ(out->v3.emplace_back().decode(ev->data, 0, ev->datalen), ev->datalen);
     }
   }
 }
@@ -120,15 +128,20 @@ TEST(Replay, SimDriveOnDiskMatchesTruthAndIsDeterministic) {
   EXPECT_TRUE(r.contains("lever_arm_x_m"));
   EXPECT_TRUE(r.contains("time_offset_ms"));
   // The LCM log has both extrinsics types, one v2 message with each v1 message, same values.
-  std::vector<extrinsics_t> v1;
-  std::vector<extrinsics_v2_t> v2;
-  readExtrinsicsLog(dir + "/run0.lcm", config.output, &v1, &v2);
+  ExtrinsicsLog lcm_log;
+  readExtrinsicsLog(dir + "/run0.lcm", config.output.channels, &lcm_log);
+  const std::vector<extrinsics_t>& v1 = lcm_log.v1;
   ASSERT_FALSE(v1.empty());
-  ASSERT_EQ(v1.size(), v2.size());
+  ASSERT_EQ(v1.size(), lcm_log.v2.size());
+  ASSERT_EQ(v1.size(), lcm_log.v3.size());
   for (size_t i = 0; i < v1.size(); ++i) {
-    EXPECT_EQ(v2[i].utime, v1[i].utime);
-    EXPECT_EQ(v2[i].status, v1[i].status);
-    EXPECT_EQ(v2[i].yaw_deg, v1[i].yaw_deg);
+    EXPECT_EQ(lcm_log.v2[i].utime, v1[i].utime);
+    EXPECT_EQ(lcm_log.v2[i].status, v1[i].status);
+    EXPECT_EQ(lcm_log.v2[i].yaw_deg, v1[i].yaw_deg);
+    EXPECT_EQ(lcm_log.v3[i].utime, v1[i].utime);
+    EXPECT_EQ(lcm_log.v3[i].yaw_deg, v1[i].yaw_deg);
+    EXPECT_EQ(lcm_log.v3[i].filter, "paper003");
+    EXPECT_FALSE(lcm_log.v3[i].std_valid);  // the paper003 filter has no uncertainty
   }
   // Determinism: everything but the wall-clock timing is identical.
   nlohmann::json a = results[0], b = results[1];
@@ -180,6 +193,45 @@ TEST(Replay, VehicleDataThatStopsHalfwayLeavesNoPairUnjudged) {
   ASSERT_TRUE(r["gate_rejections"].contains("vehicle_data_stale"));
   EXPECT_EQ(r["gate_rejections"]["vehicle_data_stale"].get<int64_t>(), expected_stale);
   EXPECT_GT(r["frame_pairs_used"].get<int64_t>(), 0);
+}
+
+// GIVEN a 4 s simulated drive without vehicle data replayed with the IEKF filter and an LCM log
+// WHEN the log is read THEN every extrinsics_v3_t names the filter, the final one carries the
+//   result JSON's 1-sigmas and covariance (the published uncertainty is the filter's own), and
+//   without a height none of the height's
+TEST(Replay, IekfPublishesItsUncertaintyInExtrinsicsV3) {
+  const std::string dir = test::scratchDir();
+  const std::string config_path = dir + "/cam.yaml";
+  std::ofstream(config_path) << kConfig << "estimator: {filter: iekf}\n";
+  DaemonConfig config;
+  std::string why;
+  ASSERT_TRUE(loadConfigFile(config_path, &config, &why)) << why;
+  ReplayOptions o;
+  o.config = config_path;
+  o.output = dir + "/result.json";
+  o.lcm_log = dir + "/run.lcm";
+  o.progress = false;
+  ASSERT_EQ(runReplay(o, &why), 0) << why;
+  const nlohmann::json r = readJson(o.output);
+  ExtrinsicsLog lcm_log;
+  readExtrinsicsLog(o.lcm_log, config.output.channels, &lcm_log);
+  ASSERT_FALSE(lcm_log.v3.empty());
+  EXPECT_EQ(lcm_log.v3.size(), lcm_log.v1.size());
+  for (const extrinsics_v3_t& m : lcm_log.v3) EXPECT_EQ(m.filter, "iekf");
+  const extrinsics_v3_t& last = lcm_log.v3.back();
+  ASSERT_TRUE(last.std_valid);
+  ASSERT_TRUE(r["std_deg"].is_array());
+  for (int i = 0; i < 3; ++i) {
+    const double sigma = r["std_deg"][i].get<double>();
+    EXPECT_GT(sigma, 0.0);
+    EXPECT_LT(sigma, 0.5);  // 4 s of a simulated drive: well below the 2 deg start
+    EXPECT_NEAR(last.std_deg[i], sigma, 1e-9);
+    EXPECT_NEAR(last.covariance[5 * i], sigma * sigma, 1e-12);
+  }
+  // No vehicle data (vehicle.source none): no height, so no height uncertainty either.
+  ASSERT_FALSE(last.height_valid);
+  EXPECT_TRUE(std::isnan(last.height_std_m));
+  for (int i = 0; i < 4; ++i) EXPECT_TRUE(std::isnan(last.covariance[4 * i + 3]));
 }
 
 // GIVEN a configuration with an unknown camera scheme, and one without camera.source and

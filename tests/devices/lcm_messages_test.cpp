@@ -174,6 +174,72 @@ TEST(LcmMessages, ExtrinsicsV2UnknownValuesAreNotANumber) {
   EXPECT_EQ(toMessageObserved(ObservedStatus::kKnown), +extrinsics_v2_t::OBSERVED_KNOWN);
 }
 
+// GIVEN an IEKF calibration with a covariance WHEN converted to v3 THEN its encoding starts with
+// v2's byte for byte (a v2 consumer moves over by changing the type), followed by the filter's
+// name, the 1-sigmas and the covariance.
+TEST(LcmMessages, ExtrinsicsV3ExtendsV2WithTheUncertainty) {
+  Calibration c = makeCalibration();
+  c.lever_arm = {ObservedStatus::kKnown, 1.85, 0.07, 640};
+  c.std_deg = {0.05, 0.04, 0.12};
+  c.height_std_m = 0.008;
+  Eigen::Matrix4d cov = Eigen::Vector4d(0.0025, 0.0016, 0.0144, 6.4e-5).asDiagonal();
+  cov(1, 3) = cov(3, 1) = 1e-4;  // pitch-height correlation
+  c.covariance = cov;
+  ExtrinsicsExtras extras;
+  extras.camera = "front";
+  extras.rejections = {{"yaw_rate_too_high", 11}};
+  extras.filter = "iekf";
+  const extrinsics_v2_t v2 = toExtrinsicsV2Message(c, extras);
+  const extrinsics_v3_t v3 = toExtrinsicsV3Message(c, extras);
+
+  constexpr int kHash = 8;  // LCM's encoding starts with the type's fingerprint
+  const int n2 = v2.getEncodedSize(), n3 = v3.getEncodedSize();
+  // filter string (4-byte length + "iekf" + NUL), std_valid, 3 + 1 + 16 doubles
+  ASSERT_EQ(n3 - n2, 4 + 5 + 1 + 8 * 20);
+  std::vector<uint8_t> b2(static_cast<size_t>(n2)), b3(static_cast<size_t>(n3));
+  ASSERT_EQ(v2.encode(b2.data(), 0, n2), n2);
+  ASSERT_EQ(v3.encode(b3.data(), 0, n3), n3);
+  EXPECT_TRUE(std::equal(b2.begin() + kHash, b2.end(), b3.begin() + kHash));
+
+  EXPECT_EQ(v3.filter, "iekf");
+  EXPECT_TRUE(v3.std_valid);
+  EXPECT_DOUBLE_EQ(v3.std_deg[0], 0.05);
+  EXPECT_DOUBLE_EQ(v3.std_deg[1], 0.04);
+  EXPECT_DOUBLE_EQ(v3.std_deg[2], 0.12);
+  EXPECT_DOUBLE_EQ(v3.height_std_m, 0.008);
+  for (int r = 0; r < 4; ++r)
+    for (int col = 0; col < 4; ++col) EXPECT_DOUBLE_EQ(v3.covariance[4 * r + col], cov(r, col));
+}
+
+// GIVEN the paper003 filter (no uncertainty: NaN std) WHEN converted to v3 THEN std_valid is false
+// and every uncertainty NaN; GIVEN an IEKF estimate without a height THEN the height's std and the
+// covariance's height row and column are NaN and the angles' part is kept.
+TEST(LcmMessages, ExtrinsicsV3WithoutUncertaintyIsNotANumber) {
+  Calibration c = makeCalibration();
+  const extrinsics_v3_t none = toExtrinsicsV3Message(c, {});
+  EXPECT_EQ(none.filter, "paper003");
+  EXPECT_FALSE(none.std_valid);
+  for (double v : none.std_deg) EXPECT_TRUE(std::isnan(v));
+  EXPECT_TRUE(std::isnan(none.height_std_m));
+  for (double v : none.covariance) EXPECT_TRUE(std::isnan(v));
+
+  c.std_deg = {0.05, 0.04, 0.12};
+  c.height_std_m = 0.008;
+  c.covariance = Eigen::Vector4d(0.0025, 0.0016, 0.0144, 6.4e-5).asDiagonal();
+  c.height_m.reset();
+  const extrinsics_v3_t no_height = toExtrinsicsV3Message(c, {});
+  EXPECT_TRUE(no_height.std_valid);
+  EXPECT_TRUE(std::isnan(no_height.height_std_m));
+  EXPECT_DOUBLE_EQ(no_height.covariance[4 * 2 + 2], 0.0144);
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_TRUE(std::isnan(no_height.covariance[4 * i + 3]));
+    EXPECT_TRUE(std::isnan(no_height.covariance[4 * 3 + i]));
+  }
+
+  c.std_deg[1] = -0.01;  // a negative sigma is never published
+  EXPECT_FALSE(toExtrinsicsV3Message(c, {}).std_valid);
+}
+
 TEST(LcmMessages, StatusCarriesHealth) {
   HealthReport h;
   h.t_ns = 5'000'000'999;

@@ -26,12 +26,16 @@ struct Received {
   std::vector<std::string> channels;
   std::vector<extrinsics_t> extrinsics;
   std::vector<extrinsics_v2_t> extrinsics_v2;
+  std::vector<extrinsics_v3_t> extrinsics_v3;
   std::vector<status_t> status;
   static void onMessage(const lcm_recv_buf_t* rbuf, const char* channel, void* user) {
     auto* self = static_cast<Received*>(user);
     self->channels.emplace_back(channel);
     const int size = static_cast<int>(rbuf->data_size);
-    if (self->channels.back().find("EXTRINSICS2") != std::string::npos) {
+    if (self->channels.back().find("EXTRINSICS3") != std::string::npos) {
+      extrinsics_v3_t m;
+      if (m.decode(rbuf->data, 0, size) == size) self->extrinsics_v3.push_back(m);
+    } else if (self->channels.back().find("EXTRINSICS2") != std::string::npos) {
       extrinsics_v2_t m;
       if (m.decode(rbuf->data, 0, size) == size) self->extrinsics_v2.push_back(m);
     } else if (self->channels.back().find("EXTRINSICS") != std::string::npos) {
@@ -44,58 +48,76 @@ struct Received {
   }
 };
 
-// GIVEN a memq:// publisher WHEN it publishes THEN an in-process subscriber decodes the messages.
+// GIVEN a memq:// publisher WHEN it publishes THEN an in-process subscriber decodes the messages,
+// every extrinsics version on its own channel with the same shared fields.
 TEST(LcmPublisher, MemqPublishesDecodableMessages) {
-  LcmPublisher pub("memq://", "VCALIB_EXTRINSICS_T", "VCALIB_STATUS_T", "VCALIB_EXTRINSICS2_T");
+  LcmPublisher pub("memq://", {"VCALIB_EXTRINSICS_T", "VCALIB_STATUS_T", "VCALIB_EXTRINSICS2_T",
+                               "VCALIB_EXTRINSICS3_T"});
   EXPECT_EQ(pub.publishStatus(status_t{}), -ENOTCONN);
   std::string why;
   ASSERT_TRUE(pub.open(&why)) << why;
   ASSERT_NE(pub.handle(), nullptr);
   Received rx;
   lcm_t* raw = pub.handle()->getUnderlyingLCM();
-  ASSERT_NE(lcm_subscribe(raw, "VCALIB_EXTRINSICS_T", &Received::onMessage, &rx), nullptr);
-  ASSERT_NE(lcm_subscribe(raw, "VCALIB_STATUS_T", &Received::onMessage, &rx), nullptr);
-  ASSERT_NE(lcm_subscribe(raw, "VCALIB_EXTRINSICS2_T", &Received::onMessage, &rx), nullptr);
+  ASSERT_NE(lcm_subscribe(raw, "VCALIB_.*_T", &Received::onMessage, &rx), nullptr);
 
   Calibration c;
   c.t_ns = 42'000;
   c.status = CalibrationStatus::kCalibrating;
   c.rejections = {{"too_few_matches", 5}};
+  c.lever_arm.status = ObservedStatus::kKnown;
+  c.lever_arm.x_m = 1.7;
+  c.height_m = 1.4;
+  c.std_deg = {0.1, 0.2, 0.3};
+  c.height_std_m = 0.01;
+  c.covariance = Eigen::Vector4d(0.01, 0.04, 0.09, 1e-4).asDiagonal();
   ExtrinsicsExtras extras;
   extras.camera = "t";
   extras.frames = 77;
-  ASSERT_EQ(pub.publishExtrinsics(toExtrinsicsMessage(c, extras)), 0);
+  extras.filter = "iekf";
   HealthReport h;
   h.camera = "t";
   h.camera_state = SourceState::kStreaming;
   ASSERT_EQ(pub.publishStatus(toStatusMessage(h)), 0);
-  c.lever_arm.status = ObservedStatus::kKnown;
-  c.lever_arm.x_m = 1.7;
-  ASSERT_EQ(pub.publishExtrinsicsV2(toExtrinsicsV2Message(c, extras)), 0);
-  for (int i = 0; i < 3; ++i) ASSERT_GE(pub.handle()->handleTimeout(1000), 1);
+  ASSERT_EQ(pub.publishCalibration(c, extras), 0);
+  for (int i = 0; i < 4; ++i) ASSERT_GE(pub.handle()->handleTimeout(1000), 1);
 
-  ASSERT_EQ(rx.extrinsics_v2.size(), 1u);
+  ASSERT_EQ(rx.channels.size(), 4u);
+  EXPECT_EQ(rx.channels[0], "VCALIB_STATUS_T");
+  EXPECT_EQ(rx.channels[1], "VCALIB_EXTRINSICS_T");
   EXPECT_EQ(rx.channels[2], "VCALIB_EXTRINSICS2_T");
-  EXPECT_EQ(rx.extrinsics_v2[0].utime, 42);
-  EXPECT_EQ(rx.extrinsics_v2[0].frames, 77);
-  EXPECT_EQ(rx.extrinsics_v2[0].lever_arm_status, +extrinsics_v2_t::OBSERVED_KNOWN);
-  EXPECT_DOUBLE_EQ(rx.extrinsics_v2[0].lever_arm_x_m, 1.7);
-  ASSERT_EQ(rx.extrinsics_v2[0].num_rejections, 1);
-  ASSERT_EQ(rx.extrinsics.size(), 1u);
+  EXPECT_EQ(rx.channels[3], "VCALIB_EXTRINSICS3_T");
   ASSERT_EQ(rx.status.size(), 1u);
-  EXPECT_EQ(rx.channels[0], "VCALIB_EXTRINSICS_T");
+  EXPECT_EQ(rx.status[0].camera_state, "streaming");
+  ASSERT_EQ(rx.extrinsics.size(), 1u);
   EXPECT_EQ(rx.extrinsics[0].utime, 42);
   EXPECT_EQ(rx.extrinsics[0].frames, 77);
   EXPECT_EQ(rx.extrinsics[0].status, +extrinsics_t::STATUS_CALIBRATING);
   ASSERT_EQ(rx.extrinsics[0].num_rejections, 1);
   EXPECT_EQ(rx.extrinsics[0].rejection_reason[0], "too_few_matches");
   EXPECT_EQ(rx.extrinsics[0].rejection_count[0], 5);
-  EXPECT_EQ(rx.status[0].camera_state, "streaming");
+  ASSERT_EQ(rx.extrinsics_v2.size(), 1u);
+  EXPECT_EQ(rx.extrinsics_v2[0].utime, 42);
+  EXPECT_EQ(rx.extrinsics_v2[0].frames, 77);
+  EXPECT_EQ(rx.extrinsics_v2[0].lever_arm_status, +extrinsics_v2_t::OBSERVED_KNOWN);
+  EXPECT_DOUBLE_EQ(rx.extrinsics_v2[0].lever_arm_x_m, 1.7);
+  ASSERT_EQ(rx.extrinsics_v2[0].num_rejections, 1);
+  ASSERT_EQ(rx.extrinsics_v3.size(), 1u);
+  const extrinsics_v3_t& v3 = rx.extrinsics_v3[0];
+  EXPECT_EQ(v3.utime, 42);
+  EXPECT_EQ(v3.frames, 77);
+  EXPECT_DOUBLE_EQ(v3.lever_arm_x_m, 1.7);
+  ASSERT_EQ(v3.num_rejections, 1);
+  EXPECT_EQ(v3.filter, "iekf");
+  EXPECT_TRUE(v3.std_valid);
+  EXPECT_DOUBLE_EQ(v3.std_deg[2], 0.3);
+  EXPECT_DOUBLE_EQ(v3.height_std_m, 0.01);
+  EXPECT_DOUBLE_EQ(v3.covariance[15], 1e-4);
   EXPECT_EQ(pub.publishErrors(), 0);
 }
 
 TEST(LcmPublisher, RefusesInconsistentRejectionArrays) {
-  LcmPublisher pub("memq://", "A", "B", "C");
+  LcmPublisher pub("memq://", {"A", "B", "C", "D"});
   ASSERT_TRUE(pub.open(nullptr));
   extrinsics_t m;
   m.num_rejections = 2;
@@ -105,13 +127,16 @@ TEST(LcmPublisher, RefusesInconsistentRejectionArrays) {
   extrinsics_v2_t m2;
   m2.num_rejections = 1;
   EXPECT_EQ(pub.publishExtrinsicsV2(m2), -EINVAL);
+  extrinsics_v3_t m3;
+  m3.num_rejections = 1;
+  EXPECT_EQ(pub.publishExtrinsicsV3(m3), -EINVAL);
 }
 
 // GIVEN a file:// publisher WHEN it publishes and closes THEN lcm::LogFile reads the messages back.
 TEST(LcmPublisher, FileProviderWritesAReadableLog) {
   const std::string path = test::scratchDir() + "/out.lcm";
   {
-    LcmPublisher pub("file://" + path + "?mode=w", "EXT", "STAT", "EXT2");
+    LcmPublisher pub("file://" + path + "?mode=w", {"EXT", "STAT", "EXT2", "EXT3"});
     std::string why;
     ASSERT_TRUE(pub.open(&why)) << why;
     for (int i = 0; i < 3; ++i) {
@@ -149,7 +174,7 @@ TEST(LcmPublisher, FileProviderWritesAReadableLog) {
 
 TEST(LcmPublisher, FileInMissingFolderFailsNamingTheUrl) {
   const std::string url = "file://" + test::scratchDir() + "/no/such/dir/out.lcm?mode=w";
-  LcmPublisher pub(url, "EXT", "STAT", "EXT2");
+  LcmPublisher pub(url, {"EXT", "STAT", "EXT2", "EXT3"});
   std::string why;
   EXPECT_FALSE(pub.open(&why));
   EXPECT_NE(why.find(url), std::string::npos) << why;
@@ -164,55 +189,38 @@ TEST(LcmPublisher, UdpmFailureExplainsTheMulticastRouteFix) {
   EXPECT_NE(msg.find("memq://"), std::string::npos) << msg;
   EXPECT_NE(msg.find("file://"), std::string::npos) << msg;
   // A udpm URL that cannot start (unparsable group address; nothing is sent).
-  LcmPublisher pub("udpm://not-an-address:7667?ttl=0", "EXT", "STAT", "EXT2");
+  LcmPublisher pub("udpm://not-an-address:7667?ttl=0", {"EXT", "STAT", "EXT2", "EXT3"});
   std::string why;
   ASSERT_FALSE(pub.open(&why));
   EXPECT_NE(why.find("ip route add 239.0.0.0/8 dev lo"), std::string::npos) << why;
   EXPECT_NE(why.find("udpm://not-an-address:7667?ttl=0"), std::string::npos) << why;
 }
 
-TEST(LcmPublisher, RejectsEmptyOrEqualChannels) {
+TEST(LcmPublisher, RejectsEmptyOrEqualChannelsNamingThem) {
   std::string why;
-  EXPECT_FALSE(LcmPublisher("memq://", "", "S", "E2").open(&why));
-  EXPECT_NE(why.find("channel"), std::string::npos);
-  EXPECT_FALSE(LcmPublisher("memq://", "E", "S", "").open(&why));
-  EXPECT_NE(why.find("channel"), std::string::npos);
-  EXPECT_FALSE(LcmPublisher("memq://", "X", "X", "E2").open(&why));
-  EXPECT_NE(why.find("'X'"), std::string::npos);
-  EXPECT_FALSE(LcmPublisher("memq://", "E", "S", "E").open(&why));
-  EXPECT_NE(why.find("must differ"), std::string::npos);
-  EXPECT_FALSE(LcmPublisher("memq://", "E", "S", "S").open(&why));
-  EXPECT_NE(why.find("must differ"), std::string::npos);
+  EXPECT_FALSE(LcmPublisher("memq://", {"", "S", "E2", "E3"}).open(&why));
+  EXPECT_NE(why.find("'extrinsics_channel' is empty"), std::string::npos) << why;
+  EXPECT_FALSE(LcmPublisher("memq://", {"E", "S", "E2", ""}).open(&why));
+  EXPECT_NE(why.find("'extrinsics_v3_channel' is empty"), std::string::npos) << why;
+  EXPECT_FALSE(LcmPublisher("memq://", {"X", "X", "E2", "E3"}).open(&why));
+  EXPECT_NE(why.find("'extrinsics_channel' and 'status_channel' must differ (both are 'X')"),
+            std::string::npos)
+      << why;
+  EXPECT_FALSE(LcmPublisher("memq://", {"E", "S", "E2", "S"}).open(&why));
+  EXPECT_NE(why.find("'status_channel' and 'extrinsics_v3_channel' must differ"), std::string::npos)
+      << why;
+  EXPECT_TRUE(LcmPublisher("memq://", {"E", "S", "E2", "E3"}).open(&why)) << why;
 }
 
-}  // namespace
-}  // namespace vcalib
-
-namespace vcalib {
-namespace {
-
-TEST(LcmOutputOptions, DefaultsToTheCameraChannelsAndChecksTheUrl) {
-  LcmOutputOptions o;
-  std::string why;
-  EXPECT_TRUE(o.isValid(&why)) << why;
-  LcmPublisher pub(o, "front left");
-  EXPECT_EQ(pub.url(), "");
-  EXPECT_EQ(pub.extrinsicsChannel(), "VCALIB_EXTRINSICS_FRONT_LEFT");
-  EXPECT_EQ(pub.statusChannel(), "VCALIB_STATUS_FRONT_LEFT");
-  EXPECT_EQ(pub.extrinsicsV2Channel(), "VCALIB_EXTRINSICS2_FRONT_LEFT");
-  o.status_channel = "MY_STATUS";
-  EXPECT_EQ(LcmPublisher(o, "x").statusChannel(), "MY_STATUS");
-  o.url = "tcp://nowhere";
-  EXPECT_FALSE(o.isValid(&why));
-  EXPECT_NE(why.find("'url'"), std::string::npos) << why;
-  o.url = "memq://";
-  o.extrinsics_channel = "MY_STATUS";
-  EXPECT_FALSE(o.isValid(&why));
-  EXPECT_NE(why.find("status_channel"), std::string::npos) << why;
-  o.extrinsics_channel = "";
-  o.extrinsics_v2_channel = "MY_STATUS";
-  EXPECT_FALSE(o.isValid(&why));
-  EXPECT_NE(why.find("extrinsics_v2_channel"), std::string::npos) << why;
+TEST(LcmChannels, DefaultsToTheCameraChannelsWhereEmpty) {
+  LcmChannels c;
+  c.status = "MY_STATUS";
+  c = c.withDefaults("front left");
+  EXPECT_EQ(c.extrinsics, "VCALIB_EXTRINSICS_FRONT_LEFT");
+  EXPECT_EQ(c.status, "MY_STATUS");
+  EXPECT_EQ(c.extrinsics_v2, "VCALIB_EXTRINSICS2_FRONT_LEFT");
+  EXPECT_EQ(c.extrinsics_v3, "VCALIB_EXTRINSICS3_FRONT_LEFT");
+  EXPECT_EQ(c.problem(), "");
 }
 
 }  // namespace
