@@ -25,7 +25,7 @@ BUILD_PKGS=(
   python3 default-jdk-headless liblcm-java
 )
 # Only for the hardware-in-the-loop VM test (tests/hil/).
-HIL_PKGS=(qemu-system-x86 busybox-static cpio kmod v4l-utils xz-utils python3 make gcc bc)
+HIL_PKGS=(qemu-system-x86 busybox-static cpio kmod v4l-utils xz-utils python3 make gcc bc udev)
 
 want=("${BUILD_PKGS[@]}")
 if [ "${1:-}" = "--with-hil" ]; then want+=("${HIL_PKGS[@]}"); fi

@@ -24,6 +24,9 @@ set(CPACK_PACKAGE_CONTACT "vcalib maintainers <vcalib@localhost>")
 set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "${PROJECT_DESCRIPTION}")
 set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+# Stripped binaries, as Debian policy wants (10.1): with the RelWithDebInfo build's debug info the
+# .deb was 61 MB (vcalibd 113 MB, vcalib 133 MB) instead of 1.5 MB; the build tree keeps it.
+set(CPACK_STRIP_FILES ON)
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
 set(CPACK_DEBIAN_PACKAGE_SECTION misc)
 set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "systemd, can-utils")

@@ -85,8 +85,11 @@ start_daemon() {
   daemon_pid=$!
 }
 
+# write_config [FILE [STATE]]: the daemon's configuration (default $work/hil.yaml); STATE: the
+# entries of its state: mapping (default: the state directory $state_dir, saved every 5 s)
+# shellcheck disable=SC2120  # checks_systemd.sh passes them
 write_config() {
-  cat > "$work/hil.yaml" <<YAML
+  cat > "${1:-$work/hil.yaml}" <<YAML
 camera:
   name: hil
   source: "v4l2:$cap"
@@ -107,7 +110,7 @@ drift: {warning_deg: 0.4, alarm_deg: 0.7, hysteresis_deg: 0.1}
 # drift window is the default, which decides at any measurement rate (2-25/s here, with the load).
 estimator: {drift_height_threshold_frac: 0.5}
 output: {lcm_url: "$url", publish_rate_hz: 4}
-state: {directory: $state_dir, save_interval_s: 5}
+state: {${2:-directory: $state_dir, save_interval_s: 5}}
 gpio:
   calibrated: {chip: vcalib-sim, line: calibrated}
   drift_alarm: {chip: vcalib-sim, line: drift_alarm}
@@ -265,22 +268,11 @@ check_can_flood() {
   [ -n "$p1" ] && [ "$p1" -gt "$p0" ] && [ "$((n1 - n0))" -gt 0 ] && le "${cpu%% *}" 190 2>/dev/null
 }
 
-# Checks in order; each builds on the state the ones before it leave. Asking for one check by
-# name (VCALIB_CHECKS) runs the checks before it too.
+# Checks in order; each builds on the state the ones before it leave (guest.sh, run_checks).
 daemon_checks=(vcalibd_ready_lcm:check_ready calibrated_gpio:check_calibrated
   drift_alarm_recalibrating:check_drift_alarm camera_stall_recovery:check_camera_stall
   can_interface_recovery:check_can_reconnect sigterm_state_restore:check_sigterm_restore
   can_flood:check_can_flood)
-last=${#daemon_checks[@]}
-if [ -n "$VCALIB_CHECKS" ]; then
-  last=0
-  for i in "${!daemon_checks[@]}"; do grep -qw "${daemon_checks[$i]%%:*}" <<<"$VCALIB_CHECKS" && last=$((i + 1)); done
-fi
-for ((i = 0; i < last; i++)); do
-  name=${daemon_checks[$i]%%:*}
-  if [ "$i" -gt 0 ] && ! { [ -n "${daemon_pid:-}" ] && kill -0 "$daemon_pid" 2>/dev/null; }; then
-    echo "FAIL $name (vcalibd is not running)"; fail=$((fail + 1)); continue
-  fi
-  VCALIB_CHECKS= check "$name" "${daemon_checks[$i]#*:}"
-done
+daemon_alive() { [ -n "${daemon_pid:-}" ] && kill -0 "$daemon_pid" 2>/dev/null || { echo "vcalibd is not running"; return 1; }; }
+run_checks daemon_alive "${daemon_checks[@]}"
 kill "${pids[@]}" "${video_pid:-}" "${can_pid:-}" "${daemon_pid:-}" 2>/dev/null

@@ -1,5 +1,5 @@
 #!/bin/bash
-# Runs inside the VM guest (chroot into the host root): sets up vcan0, vivid and gpio-sim, then the checks.
+# Runs inside the VM guest (under systemd, or chrooted into the host root): sets up vcan0, vivid and gpio-sim, then the checks.
 set -u
 export PATH=/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin HOME=/root
 work=$(dirname "$0")
@@ -42,11 +42,25 @@ setup_gpio() {
   echo 1 > "$c/live" || return 1
   cat "$c/bank0/chip_name" > "$work/gpio_chip" && cat "$c/dev_name" > "$work/gpio_dev"
 }
+# run_checks ALIVE NAME:FUNCTION...: the checks in order, each building on the state the ones before
+# it leave; with check names given (VCALIB_CHECKS), up to the last one named (none if none is).
+# ALIVE: a command that must succeed (else it prints why) before each check after the first.
+run_checks() {
+  local alive=$1 i last why; shift; local list=("$@"); last=${#list[@]}
+  if [ -n "$VCALIB_CHECKS" ]; then
+    last=0
+    for i in "${!list[@]}"; do grep -qw "${list[$i]%%:*}" <<<"$VCALIB_CHECKS" && last=$((i + 1)); done
+  fi
+  for ((i = 0; i < last; i++)); do
+    if [ "$i" -gt 0 ] && ! why=$($alive); then echo "FAIL ${list[$i]%%:*} ($why)"; fail=$((fail + 1)); continue; fi
+    VCALIB_CHECKS='' check "${list[$i]%%:*}" "${list[$i]#*:}"
+  done
+}
 gpio_value() {  # gpio_value OFFSET: the value the simulator sees on that line
   cat "/sys/devices/platform/$(cat "$work/gpio_dev")/$(cat "$work/gpio_chip")/sim_gpio$1/value"
 }
 
-echo "guest: kernel $(uname -r), $(nproc) cpus"
+echo "guest: kernel $(uname -r), $(nproc) cpus, PID 1 $(cat /proc/1/comm), up $(cut -d' ' -f1 /proc/uptime) s"
 # The environment checks always run (the vcalibd checks need them); checks.sh picks its own.
 check env_lo_multicast setup_lo
 check env_vcan setup_can
@@ -54,5 +68,8 @@ check env_vivid setup_video
 check env_gpio_sim setup_gpio
 
 if [ -f "$work/checks.sh" ]; then . "$work/checks.sh"; fi
+# vcalibd@ from the .deb under the shipped unit, when systemd is PID 1 (run.sh's default).
+if [ "${VCALIB_PID1:-}" = systemd ]; then . "$work/checks_systemd.sh"; fi
+echo "guest: checks done, up $(cut -d' ' -f1 /proc/uptime) s"
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]
