@@ -1,54 +1,59 @@
 # The systemd checks of the VM test: the .deb installed, vcalibd@hil under the shipped unit with
 # systemd as PID 1. Sourced by guest.sh after checks.sh, whose set-up it reuses (write_config,
-# configure_video, play, start_can, wait_for, now_us; the devices of guest.sh's env_* checks).
+# configure_video, play, start_can, wait_for, now_us; the devices of guest.sh's env_* checks; the
+# package guest.sh installed, $dpkg_rc).
 # shellcheck shell=bash disable=SC2154  # work, cap, drive, ...: set by guest.sh and checks.sh
 sd_unit=vcalibd@hil.service
 sd_bad=vcalibd@bad.service
 sd_state=/var/lib/vcalib/hil  # StateDirectory=vcalib/%i
-sd_prop() { systemctl show -p "$1" --value "${2:-$sd_unit}"; }  # sd_prop PROPERTY [UNIT]
-sd_props() { systemctl show -p ActiveState,SubState,Result,MainPID,ExecMainCode,ExecMainStatus,NRestarts "$1" | tr '\n' ' '; echo; }
+declare -A P
+# sd_show [UNIT]: the unit's properties into P[...] and the usual ones, on one line, into $SD (one
+# systemctl call: each costs ~0.3 s under TCG)
+sd_show() {
+  local k v; P=()
+  while IFS='=' read -r k v; do P[$k]=$v; done < <(systemctl show "${1:-$sd_unit}" -p ActiveState,SubState,Result,MainPID,ExecMainCode,ExecMainStatus,NRestarts,StatusText,ActiveEnterTimestampMonotonic,WatchdogTimestampMonotonic)
+  SD="${P[ActiveState]}/${P[SubState]} Result=${P[Result]} MainPID=${P[MainPID]} ExecMainStatus=${P[ExecMainStatus]} NRestarts=${P[NRestarts]}"
+}
 sd_journal() { journalctl -b --no-pager -o short-monotonic -u "$@"; }
 
 # 1. dpkg -i of the package; `systemctl start` of the Type=notify unit returns once vcalibd sent
 #    READY=1: active/running, as the vcalib user, on the devices' groups that udev set.
 check_sd_ready() {
   [ "$(cat /proc/1/comm)" = systemd ] || { echo "PID 1 is $(cat /proc/1/comm), not systemd"; return 1; }
-  echo "PID 1: $(systemctl --version | head -n 1)"
-  journalctl -b --no-pager -o short-monotonic _PID=1 > "$work/boot-journal.log"
+  cat "$work/dpkg.log"; [ "${dpkg_rc:-1}" -eq 0 ] || { echo "dpkg -i failed"; return 1; }  # guest.sh
+  echo "$(id vcalib); the unit: $(systemctl show -p FragmentPath --value "$sd_unit")"
   # checks.sh's daemon (sent SIGTERM) and frame player hold the video nodes until they are gone.
   [ -n "${daemon_pid:-}" ] && wait "$daemon_pid" 2>/dev/null
   [ -n "${video_pid:-}" ] && { kill "$video_pid" 2>/dev/null; wait "$video_pid" 2>/dev/null; video_pid=; }
-  local t=$SECONDS
-  DEBIAN_FRONTEND=noninteractive dpkg -i "$work/vcalib.deb" || { echo "dpkg -i failed"; return 1; }
-  echo "dpkg -i: $((SECONDS - t)) s; $(id vcalib)"
   udevadm settle
   ls -l "$cap" "/dev/$(cat "$work/gpio_chip")"
   write_config /etc/vcalib/hil.yaml "save_interval_s: 5" || return 1  # the directory: $STATE_DIRECTORY
   configure_video > /dev/null && play "$drive" && start_can || return 1
   local t0; t0=$(now_us)
-  systemctl start "$sd_unit" || { echo "systemctl start failed"; sd_props "$sd_unit"; sd_journal "$sd_unit" | tail -n 20; return 1; }
-  echo "systemctl start returned after $(( ($(now_us) - t0) / 1000 )) ms: $(sd_props "$sd_unit")"
-  echo "status: $(sd_prop StatusText)"
-  local pid; pid=$(sd_prop MainPID)
-  echo "main process $pid runs as $(stat -c %U /proc/"$pid"), groups: $(id -Gn vcalib)"
-  [ "$(sd_prop ActiveState)/$(sd_prop SubState)" = active/running ] && [ "$(stat -c %U /proc/"$pid")" = vcalib ]
+  systemctl start "$sd_unit" || { sd_show; echo "systemctl start failed: $SD"; sd_journal "$sd_unit" | tail -n 20; return 1; }
+  local ms=$(( ($(now_us) - t0) / 1000 )); sd_show
+  echo "systemctl start returned after $ms ms: $SD"
+  echo "status: ${P[StatusText]}"
+  local pid=${P[MainPID]} user; user=$(stat -c %U /proc/"$pid")
+  echo "main process $pid runs as $user, groups: $(id -Gn vcalib)"
+  [ "${P[ActiveState]}/${P[SubState]}" = active/running ] && [ "$user" = vcalib ]
 }
 
 # 2. The daemon pings the watchdog; stopped (SIGSTOP), it is killed after WatchdogSec and
 #    restarted (Restart=on-failure): NRestarts + 1, a new main process, active/running (READY) again.
 check_sd_watchdog() {
-  local pid0 n0 w0; pid0=$(sd_prop MainPID); n0=$(sd_prop NRestarts)
-  # shellcheck disable=SC2034  # w0: read in the eval
-  w0=$(sd_prop WatchdogTimestampMonotonic)
-  echo "before: $(sd_props "$sd_unit")"
-  wait_for 10 eval '[ "$(sd_prop WatchdogTimestampMonotonic)" != "$w0" ]' || { echo "no WATCHDOG=1 within 10 s"; return 1; }
+  sd_show; echo "before: $SD"
+  local pid0=${P[MainPID]} n0=${P[NRestarts]} ready=${P[ActiveEnterTimestampMonotonic]}
+  # systemd stamps the watchdog at READY=1 and at every WATCHDOG=1 (every WatchdogSec/4 here).
+  wait_for 10 eval 'sd_show; [ "${P[WatchdogTimestampMonotonic]}" -gt "$ready" ]' ||
+    { echo "no WATCHDOG=1 within 10 s of READY"; return 1; }
+  echo "latest WATCHDOG=1 $(( (${P[WatchdogTimestampMonotonic]} - ready) / 1000 )) ms after READY"
   local t0=$SECONDS; kill -STOP "$pid0" || return 1
-  wait_for 90 eval '[ "$(sd_prop NRestarts)" -gt "$n0" ] && [ "$(sd_prop SubState)" = running ]'
-  local pid1; pid1=$(sd_prop MainPID)
-  echo "after SIGSTOP of $pid0 at +0 s, at +$((SECONDS - t0)) s: $(sd_props "$sd_unit")"
-  sd_journal "$sd_unit" | grep -E 'Watchdog timeout|Main process exited|Scheduled restart|Started' | tail -n 5
-  [ "$(sd_prop NRestarts)" -gt "$n0" ] && [ "$pid1" != "$pid0" ] && [ "$pid1" != 0 ] &&
-    [ "$(sd_prop SubState)" = running ] && ! kill -0 "$pid0" 2>/dev/null &&
+  wait_for 90 eval 'sd_show; [ "${P[NRestarts]}" -gt "$n0" ] && [ "${P[SubState]}" = running ]'
+  echo "SIGSTOP to $pid0; $((SECONDS - t0)) s later: $SD"
+  sd_journal "$sd_unit" | grep -E 'Watchdog timeout|Main process exited|Scheduled restart|Started' | tail -n 4
+  [ "${P[NRestarts]}" -gt "$n0" ] && [ "${P[MainPID]}" != "$pid0" ] && [ "${P[MainPID]}" != 0 ] &&
+    [ "${P[SubState]}" = running ] && ! kill -0 "$pid0" 2>/dev/null &&
     sd_journal "$sd_unit" | grep -q 'Watchdog timeout'
 }
 
@@ -57,28 +62,27 @@ check_sd_watchdog() {
 check_sd_state() {
   local t0; t0=$(now_us)
   systemctl stop "$sd_unit" || return 1
-  echo "stopped after $(( ($(now_us) - t0) / 1000 )) ms: $(sd_props "$sd_unit")"
+  local ms=$(( ($(now_us) - t0) / 1000 )); sd_show
+  echo "stopped after $ms ms: $SD"
   local f=$sd_state/hil.state.json m
   ls -ld "$sd_state" "$f" || return 1
   m=$(stat -c '%.6Y' "$f" | tr -d .)
   echo "state file written $(( (m - t0) / 1000 )) ms after the stop began"
   sd_journal "$sd_unit" | grep -F 'STATE_DIRECTORY' | tail -n 1
-  [ "$(sd_prop ActiveState)" = inactive ] && [ "$(sd_prop Result)" = success ] && [ "$m" -ge "$t0" ] &&
+  [ "${P[ActiveState]}" = inactive ] && [ "${P[Result]}" = success ] && [ "$m" -ge "$t0" ] &&
     [ "$(stat -c '%U:%G %a' "$sd_state")" = "vcalib:vcalib 750" ] && [ "$(stat -c '%U:%G %a' "$f")" = "vcalib:vcalib 600" ]
 }
 
-# 4. A configuration error: vcalibd exits 78, the unit ends failed and is not restarted
-#    (RestartPreventExitStatus=78), still after RestartSec.
+# 4. A configuration error: vcalibd exits 78 and the unit ends failed, not restarted
+#    (RestartPreventExitStatus=78). systemd decides at the exit: a unit to be restarted would be
+#    in activating/auto-restart for RestartSec (5 s), not failed/failed.
 check_sd_exit78() {
   sed 's|^intrinsics: .*|intrinsics: /etc/vcalib/no-such-intrinsics.yaml|' /etc/vcalib/hil.yaml > /etc/vcalib/bad.yaml
   if systemctl start "$sd_bad"; then echo "systemctl start $sd_bad succeeded"; return 1; fi
-  echo "at once:       $(sd_props "$sd_bad")"
-  sleep 7  # RestartSec=5s: a restart would have been scheduled and run by now
-  echo "after 7 s:     $(sd_props "$sd_bad")"
+  sd_show "$sd_bad"; echo "after systemctl start: $SD"
   sd_journal "$sd_bad" | tail -n 4
-  [ "$(sd_prop ActiveState "$sd_bad")" = failed ] && [ "$(sd_prop Result "$sd_bad")" = exit-code ] &&
-    [ "$(sd_prop ExecMainStatus "$sd_bad")" = 78 ] && [ "$(sd_prop NRestarts "$sd_bad")" = 0 ] &&
-    ! sd_journal "$sd_bad" | grep -q 'Scheduled restart'
+  [ "${P[ActiveState]}/${P[SubState]}" = failed/failed ] && [ "${P[Result]}" = exit-code ] &&
+    [ "${P[ExecMainStatus]}" = 78 ] && [ "${P[NRestarts]}" = 0 ] && ! sd_journal "$sd_bad" | grep -q 'Scheduled restart'
 }
 
 # 5. journald has vcalibd's log levels (its "<N>" prefixes on stderr, drivers/log.cpp): notice (5)

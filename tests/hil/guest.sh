@@ -61,12 +61,24 @@ gpio_value() {  # gpio_value OFFSET: the value the simulator sees on that line
 }
 
 echo "guest: kernel $(uname -r), $(nproc) cpus, PID 1 $(cat /proc/1/comm), up $(cut -d' ' -f1 /proc/uptime) s"
+# Under systemd, the package for checks_systemd.sh goes in while the devices are set up (dpkg -i
+# takes ~15 s under TCG); the vcalibd checks wait for it, so that it does not load their VM.
+if [ "${VCALIB_PID1:-}" = systemd ] && { [ -z "$VCALIB_CHECKS" ] || grep -q systemd_ <<<"$VCALIB_CHECKS"; }; then
+  (s0=$SECONDS; DEBIAN_FRONTEND=noninteractive dpkg -i "$work/vcalib.deb"; rc=$?
+   echo "dpkg -i: exit $rc after $((SECONDS - s0)) s"; exit "$rc") > "$work/dpkg.log" 2>&1 &
+  dpkg_pid=$!
+fi
 # The environment checks always run (the vcalibd checks need them); checks.sh picks its own.
 check env_lo_multicast setup_lo
 check env_vcan setup_can
 check env_vivid setup_video
 check env_gpio_sim setup_gpio
 
+# shellcheck disable=SC2034  # dpkg_rc: for checks_systemd.sh
+if [ -n "${dpkg_pid:-}" ]; then
+  s0=$SECONDS; wait "$dpkg_pid"; dpkg_rc=$?; dpkg_pid=
+  echo "guest: dpkg -i exit $dpkg_rc, $((SECONDS - s0)) s after the environment checks"
+fi
 if [ -f "$work/checks.sh" ]; then . "$work/checks.sh"; fi
 # vcalibd@ from the .deb under the shipped unit, when systemd is PID 1 (run.sh's default).
 if [ "${VCALIB_PID1:-}" = systemd ]; then . "$work/checks_systemd.sh"; fi
