@@ -28,6 +28,10 @@ check_sd_ready() {
   udevadm settle
   ls -l "$cap" "/dev/$(cat "$work/gpio_chip")"
   write_config /etc/vcalib/hil.yaml "save_interval_s: 5" || return 1  # the directory: $STATE_DIRECTORY
+  # The unit has PrivateTmp=yes: a work share under /tmp (a CI clone there) is not visible to the
+  # daemon, so the files the configuration names go where an installation keeps them.
+  mkdir -p /etc/vcalib/hil-drive && cp "$drive/intrinsics.yaml" "$drive/vehicle.dbc" /etc/vcalib/hil-drive/ &&
+    sed -i "s|$drive/|/etc/vcalib/hil-drive/|" /etc/vcalib/hil.yaml || return 1
   configure_video > /dev/null && play "$drive" && start_can || return 1
   local t0; t0=$(now_us)
   systemctl start "$sd_unit" || { sd_show; echo "systemctl start failed: $SD"; sd_journal "$sd_unit" | tail -n 20; return 1; }
