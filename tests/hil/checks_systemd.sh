@@ -25,7 +25,10 @@ check_sd_ready() {
   # checks.sh's daemon (sent SIGTERM) and frame player hold the video nodes until they are gone.
   [ -n "${daemon_pid:-}" ] && wait "$daemon_pid" 2>/dev/null
   [ -n "${video_pid:-}" ] && { kill "$video_pid" 2>/dev/null; wait "$video_pid" 2>/dev/null; video_pid=; }
-  udevadm settle
+  # The package's rules (60-vcalib-gpio.rules, group gpio) apply to devices udev sees after the
+  # install: re-trigger the ones that came before it (when dpkg ran slower than gpio-sim's set-up).
+  udevadm control --reload && udevadm trigger --action=change --subsystem-match=gpio \
+    --subsystem-match=video4linux && udevadm settle
   ls -l "$cap" "/dev/$(cat "$work/gpio_chip")"
   write_config /etc/vcalib/hil.yaml "save_interval_s: 5" || return 1  # the directory: $STATE_DIRECTORY
   # The unit has PrivateTmp=yes: a work share under /tmp (a CI clone there) is not visible to the
