@@ -10,7 +10,7 @@
 #include <opencv2/core/utility.hpp>
 
 #include "drivers/sim/simulator.h"
-#include "estimator/calibrator.h"
+#include "vcalib/estimator/calibrator.h"
 
 namespace {
 

@@ -5,11 +5,11 @@
 #include <sstream>
 #include <string>
 
-#include "drivers/can/candump_log.h"
-#include "drivers/can/dbc.h"
-#include "drivers/can/dbc_codec.h"
-#include "drivers/can/vehicle_signals.h"
 #include "drivers/sim/sim_can.h"
+#include "vcalib/drivers/can/candump_log.h"
+#include "vcalib/drivers/can/dbc.h"
+#include "vcalib/drivers/can/dbc_codec.h"
+#include "vcalib/drivers/can/vehicle_signals.h"
 
 namespace {
 

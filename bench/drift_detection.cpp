@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "estimator/calibrator_core.h"
 #include "estimator/measurement_stream.h"
+#include "vcalib/estimator/calibrator_core.h"
 
 namespace {
 

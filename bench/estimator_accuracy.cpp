@@ -12,9 +12,9 @@
 #include <opencv2/core/utility.hpp>
 
 #include "drivers/sim/simulator.h"
-#include "estimator/calibrator.h"
-#include "estimator/mounting.h"
-#include "estimator/road_roi.h"
+#include "vcalib/estimator/calibrator.h"
+#include "vcalib/estimator/mounting.h"
+#include "vcalib/estimator/road_roi.h"
 
 namespace {
 

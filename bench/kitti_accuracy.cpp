@@ -17,11 +17,11 @@
 
 #include <opencv2/core/utility.hpp>
 
-#include "drivers/recorded/pose_derotation.h"
-#include "drivers/recorded/recorded_drive.h"
-#include "estimator/calibrator.h"
-#include "estimator/mounting.h"
-#include "estimator/pair_measurer.h"
+#include "vcalib/drivers/recorded/pose_derotation.h"
+#include "vcalib/drivers/recorded/recorded_drive.h"
+#include "vcalib/estimator/calibrator.h"
+#include "vcalib/estimator/mounting.h"
+#include "vcalib/estimator/pair_measurer.h"
 
 namespace {
 

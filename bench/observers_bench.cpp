@@ -6,8 +6,8 @@
 
 #include <benchmark/benchmark.h>
 
-#include "estimator/lever_arm.h"
-#include "estimator/time_offset.h"
+#include "vcalib/estimator/lever_arm.h"
+#include "vcalib/estimator/time_offset.h"
 
 namespace {
 

@@ -7,7 +7,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "drivers/camera/pixel_format.h"
+#include "vcalib/drivers/camera/pixel_format.h"
 
 namespace {
 

@@ -18,9 +18,9 @@
 
 #include <opencv2/core/utility.hpp>
 
-#include "estimator/mounting.h"
 #include "recorded/kitti_raw_truth.h"
 #include "recorded/real_drive_score.h"
+#include "vcalib/estimator/mounting.h"
 
 namespace {
 

@@ -6,9 +6,9 @@
 #include <string>
 #include <vector>
 
-#include "drivers/recorded/image_folder_source.h"
-#include "drivers/recorded/timestamps.h"
-#include "drivers/recorded/video_file_source.h"
+#include "vcalib/drivers/recorded/image_folder_source.h"
+#include "vcalib/drivers/recorded/timestamps.h"
+#include "vcalib/drivers/recorded/video_file_source.h"
 
 namespace {
 

@@ -6,7 +6,7 @@
 
 #include "daemon/monitor_view.h"
 #include "daemon/viz.h"
-#include "estimator/mounting.h"
+#include "vcalib/estimator/mounting.h"
 
 namespace {
 

@@ -9,9 +9,9 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include "daemon/pipeline.h"
-#include "drivers/output/lcm_publisher.h"
 #include "drivers/sim/sim_can.h"
+#include "vcalib/core/pipeline.h"
+#include "vcalib/drivers/output/lcm_publisher.h"
 
 namespace vcalib {
 namespace {

@@ -7,14 +7,14 @@
 
 #include <Eigen/Core>
 
-#include "daemon/drift_monitor.h"
-#include "daemon/gating.h"
-#include "drivers/can/vehicle_signals.h"
-#include "drivers/log.h"
-#include "drivers/output/gpio_lines.h"
-#include "drivers/output/lcm_publisher.h"
-#include "estimator/calibrator.h"
-#include "estimator/mounting.h"
+#include "vcalib/core/drift_monitor.h"
+#include "vcalib/core/gating.h"
+#include "vcalib/drivers/can/vehicle_signals.h"
+#include "vcalib/drivers/log.h"
+#include "vcalib/drivers/output/gpio_lines.h"
+#include "vcalib/drivers/output/lcm_publisher.h"
+#include "vcalib/estimator/calibrator.h"
+#include "vcalib/estimator/mounting.h"
 
 namespace vcalib {
 

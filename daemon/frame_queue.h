@@ -7,7 +7,7 @@
 #include <deque>
 #include <mutex>
 
-#include "estimator/types.h"
+#include "vcalib/estimator/types.h"
 
 namespace vcalib {
 

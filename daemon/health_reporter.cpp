@@ -8,7 +8,7 @@
 
 #include "daemon/run_clock.h"
 #include "daemon/run_report.h"
-#include "drivers/log.h"
+#include "vcalib/drivers/log.h"
 
 namespace vcalib {
 namespace {

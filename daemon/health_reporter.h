@@ -10,10 +10,10 @@
 #include "daemon/config.h"
 #include "daemon/notifier.h"
 #include "daemon/runtime_queues.h"
-#include "drivers/camera/frame_source.h"
-#include "drivers/output/gpio_lines.h"
-#include "drivers/output/lcm_messages.h"
-#include "drivers/output/lcm_publisher.h"
+#include "vcalib/drivers/camera/frame_source.h"
+#include "vcalib/drivers/output/gpio_lines.h"
+#include "vcalib/drivers/output/lcm_messages.h"
+#include "vcalib/drivers/output/lcm_publisher.h"
 
 namespace vcalib {
 

@@ -1,6 +1,6 @@
 // vcalib monitor's view: latest messages per camera, health, text snapshots and JSON lines.
 #include "daemon/monitor_view.h"
-#include "drivers/string_format.h"
+#include "vcalib/drivers/string_format.h"
 
 #include <algorithm>
 #include <cmath>

@@ -4,7 +4,7 @@
 #include <cstdlib>
 #include <string>
 
-#include "drivers/log.h"
+#include "vcalib/drivers/log.h"
 
 namespace vcalib {
 namespace {

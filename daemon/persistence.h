@@ -5,9 +5,9 @@
 #include <memory>
 
 #include "daemon/config.h"
-#include "daemon/pipeline.h"
 #include "daemon/runtime_queues.h"
-#include "daemon/state_store.h"
+#include "vcalib/core/pipeline.h"
+#include "vcalib/core/state_store.h"
 
 namespace vcalib {
 

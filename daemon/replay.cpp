@@ -19,16 +19,16 @@
 #include "daemon/session.h"
 #include "daemon/sim_drive.h"
 #include "daemon/viz.h"
-#include "drivers/can/candump_log.h"
-#include "drivers/can/dbc.h"
-#include "drivers/can/vehicle_signals.h"
-#include "drivers/log.h"
-#include "drivers/output/lcm_messages.h"
-#include "drivers/output/lcm_publisher.h"
-#include "drivers/recorded/image_folder_source.h"
-#include "drivers/recorded/motion_csv.h"
-#include "drivers/recorded/recorded_drive.h"
-#include "drivers/recorded/video_file_source.h"
+#include "vcalib/drivers/can/candump_log.h"
+#include "vcalib/drivers/can/dbc.h"
+#include "vcalib/drivers/can/vehicle_signals.h"
+#include "vcalib/drivers/log.h"
+#include "vcalib/drivers/output/lcm_messages.h"
+#include "vcalib/drivers/output/lcm_publisher.h"
+#include "vcalib/drivers/recorded/image_folder_source.h"
+#include "vcalib/drivers/recorded/motion_csv.h"
+#include "vcalib/drivers/recorded/recorded_drive.h"
+#include "vcalib/drivers/recorded/video_file_source.h"
 
 namespace vcalib {
 namespace {
@@ -201,7 +201,7 @@ bool replayImpl(const ReplayOptions& a, Failure* failure) {
   std::optional<CameraModel> file_camera;
   if ((!a.frames_dir.empty() || !a.video.empty()) && !config.intrinsics_path.empty()) {
     CameraModel c;
-    if (!loadCameraModel(config, &c, &why)) FAIL_WITH(kExitConfig, why);
+    if (!loadCameraModel(config, nullptr, &c, &why)) FAIL_WITH(kExitConfig, why);
     file_camera = c;
   }
 
@@ -276,12 +276,16 @@ bool replayImpl(const ReplayOptions& a, Failure* failure) {
     VCALIB_LOG_NOTICE(kLog, "no vehicle data: image-only calibration, height unknown");
   }
 
+  // A sim: camera's intrinsics are its scenario's, also for a recording of it (--frames).
+  std::optional<CameraModel> sim_camera;
+  if (config.camera.source == CameraConfig::Source::kSim)
+    sim_camera = sim ? sim->camera() : scenarioFor(config.camera).camera;
   CameraModel camera;
   if (kitti_camera)
     camera = *kitti_camera;
   else if (file_camera)
     camera = *file_camera;
-  else if (!loadCameraModel(config, &camera, &why))
+  else if (!loadCameraModel(config, sim_camera ? &*sim_camera : nullptr, &camera, &why))
     FAIL_WITH(kExitConfig, why);
   std::unique_ptr<Pipeline> pipeline = makePipeline(config, camera, &why);
   if (!pipeline) FAIL_WITH(kExitConfig, why);

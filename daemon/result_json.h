@@ -6,8 +6,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "daemon/pipeline.h"
 #include "daemon/timeline.h"
+#include "vcalib/core/pipeline.h"
 
 namespace vcalib {
 

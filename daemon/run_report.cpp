@@ -6,7 +6,7 @@
 #include <algorithm>
 #include <cstdio>
 
-#include "drivers/log.h"
+#include "vcalib/drivers/log.h"
 
 namespace vcalib {
 namespace {
@@ -48,7 +48,7 @@ void printProgress(const PipelineSnapshot& snap, const FrameSource& camera) {
 }
 
 void printFinalExtrinsics(const DaemonConfig& config, const Pipeline& pipeline,
-                          const SimDriveSource* sim) {
+                          const SimulatedCamera* sim) {
   const Calibration& c = pipeline.calibration();
   std::printf("\n=== vcalibd: final extrinsics of camera \"%s\" ===\n", config.camera.name.c_str());
   std::printf("status            %s (%lld measurements, %lld of %lld frame pairs used)\n",
@@ -62,8 +62,7 @@ void printFinalExtrinsics(const DaemonConfig& config, const Pipeline& pipeline,
               config.nominal.angles.yaw_deg, config.nominal.angles.pitch_deg,
               config.nominal.angles.roll_deg, config.nominal.height_m);
   if (sim) {
-    const int64_t newest = std::max<int64_t>(0, sim->stats().frames - 1);
-    const sim::FrameTruth t = sim->drive().simulator().truth(newest);
+    const SimulatedTruth t = sim->newestTruth();
     std::printf("truth (simulator) yaw %7.3f  pitch %7.3f  roll %7.3f deg   height %.4f m\n",
                 t.mount.yaw_deg, t.mount.pitch_deg, t.mount.roll_deg, t.height_m);
     std::printf("error             rotation %.3f deg (nominal was %.3f deg)",

@@ -7,10 +7,10 @@
 #include <vector>
 
 #include "daemon/config.h"
-#include "daemon/pipeline.h"
 #include "daemon/runtime_queues.h"
-#include "daemon/sim_drive_source.h"
-#include "drivers/camera/frame_source.h"
+#include "daemon/simulated_camera.h"
+#include "vcalib/core/pipeline.h"
+#include "vcalib/drivers/camera/frame_source.h"
 
 namespace vcalib {
 
@@ -25,7 +25,7 @@ void printProgress(const PipelineSnapshot& snapshot, const FrameSource& camera);
 /// the simulator's truth at the newest frame; the gate rejections. The caller holds the
 /// pipeline's mutex (or no other thread runs).
 void printFinalExtrinsics(const DaemonConfig& config, const Pipeline& pipeline,
-                          const SimDriveSource* sim);
+                          const SimulatedCamera* sim);
 
 /// What the run's closing log line reports.
 struct RunFigures {

@@ -14,14 +14,14 @@
 
 #include "daemon/health_reporter.h"
 #include "daemon/persistence.h"
-#include "daemon/pipeline.h"
 #include "daemon/run_clock.h"
 #include "daemon/run_report.h"
 #include "daemon/runtime_queues.h"
 #include "daemon/runtime_sources.h"
 #include "daemon/runtime_threads.h"
 #include "daemon/session.h"
-#include "drivers/log.h"
+#include "vcalib/core/pipeline.h"
+#include "vcalib/drivers/log.h"
 
 namespace vcalib {
 namespace {
@@ -59,7 +59,16 @@ class Daemon {
 
 int Daemon::setUp() {
   std::string why;
-  if (!loadCameraModel(config_, &camera_, &why)) {
+  std::unique_ptr<SimulatedCamera> simulated;
+  if (config_.camera.source == CameraConfig::Source::kSim) {
+    if (!options_.simulated_camera) {
+      VCALIB_LOG_ERROR(kLog, "%s: camera.source: sim: but no simulator (RuntimeOptions)",
+                       config_.source_file.c_str());
+      return kExitConfig;
+    }
+    if (const int rc = options_.simulated_camera(config_, &queues_, &simulated)) return rc;
+  }
+  if (!loadCameraModel(config_, simulated ? &simulated->cameraModel() : nullptr, &camera_, &why)) {
     VCALIB_LOG_ERROR(kLog, "%s: %s", config_.source_file.c_str(), why.c_str());
     return kExitConfig;
   }
@@ -70,7 +79,7 @@ int Daemon::setUp() {
   }
   persistence_.open(config_, pipeline_.get());
   if (const int rc = reporter_.open()) return rc;
-  if (const int rc = sources_.open(config_, &queues_)) return rc;
+  if (const int rc = sources_.open(config_, std::move(simulated))) return rc;
   threads_ = std::make_unique<RuntimeThreads>(pipeline_.get(), &sources_, &queues_, &snapshots_,
                                               persistence_.enabled());
   threads_->takeSnapshot();  // what the first publish shows: nominal, or the restored state

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "daemon/config.h"
+#include "daemon/simulated_camera.h"
 
 namespace vcalib {
 
@@ -21,6 +22,10 @@ struct RuntimeOptions {
   /// descriptors, and the destructors' piecewise freeing is skipped. vcalibd sets it (see
   /// runtime.cpp); in-process callers (tests) keep the return.
   bool exit_at_once = false;
+  /// Makes the camera of a `camera.source: sim:` configuration. vcalibd leaves it empty (it does
+  /// not link the simulator; such a configuration is an error, exit 78); `vcalib simulate` and
+  /// the tests set it to openSimDriveSource.
+  SimulatedCameraFactory simulated_camera;
 };
 
 /// Runs vcalibd until SIGTERM/SIGINT (or the end of a simulated drive). Returns the process exit

@@ -10,9 +10,9 @@
 #include <vector>
 
 #include "daemon/frame_queue.h"
-#include "daemon/pipeline.h"
 #include "daemon/run_clock.h"
-#include "daemon/state_store.h"
+#include "vcalib/core/pipeline.h"
+#include "vcalib/core/state_store.h"
 
 namespace vcalib {
 

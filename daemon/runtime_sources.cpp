@@ -1,4 +1,4 @@
-// RuntimeSources: opens vcalibd's V4L2 camera or simulated drive, and its CAN bus and decoder.
+// RuntimeSources: opens vcalibd's V4L2 camera (or takes a simulated one), its CAN bus and decoder.
 #include "daemon/runtime_sources.h"
 
 #include <cerrno>
@@ -6,36 +6,27 @@
 #include <utility>
 #include <vector>
 
-#include "drivers/camera/v4l2_camera.h"
-#include "drivers/log.h"
+#include "vcalib/drivers/camera/v4l2_camera.h"
+#include "vcalib/drivers/log.h"
 
 namespace vcalib {
 namespace {
 constexpr char kLog[] = "vcalibd";
 }
 
-int RuntimeSources::open(const DaemonConfig& config, InputQueues* vehicle_input) {
-  if (const int rc = openCamera(config, vehicle_input)) return rc;
+int RuntimeSources::open(const DaemonConfig& config, std::unique_ptr<SimulatedCamera> simulated) {
+  if (simulated) {
+    simulated->open();
+    sim_ = simulated.get();
+    camera_ = std::move(simulated);
+  } else if (const int rc = openCamera(config)) {
+    return rc;
+  }
   if (config.vehicle.source == VehicleConfig::Source::kCan) return openCan(config.vehicle);
   return 0;
 }
 
-int RuntimeSources::openCamera(const DaemonConfig& config, InputQueues* vehicle_input) {
-  if (config.camera.source == CameraConfig::Source::kSim) {
-    auto drive = std::make_unique<SimDrive>(config.camera);
-    const bool sim_vehicle = config.vehicle.source == VehicleConfig::Source::kSim;
-    std::string why;
-    if (sim_vehicle && !drive->configureVehicle(config.vehicle.signals, &why)) {
-      VCALIB_LOG_ERROR(kLog, "vehicle: %s", why.c_str());
-      return kExitConfig;
-    }
-    auto sim = std::make_unique<SimDriveSource>(std::move(drive), config.camera,
-                                                sim_vehicle ? vehicle_input : nullptr);
-    sim->open();
-    sim_ = sim.get();
-    camera_ = std::move(sim);
-    return 0;
-  }
+int RuntimeSources::openCamera(const DaemonConfig& config) {
   V4L2CameraOptions o;
   o.device = config.camera.device;
   o.width = config.camera.width;

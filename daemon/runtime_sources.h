@@ -7,11 +7,11 @@
 
 #include "daemon/config.h"
 #include "daemon/runtime_queues.h"
-#include "daemon/sim_drive_source.h"
-#include "drivers/camera/frame_source.h"
-#include "drivers/can/dbc.h"
-#include "drivers/can/socketcan.h"
-#include "drivers/can/vehicle_signals.h"
+#include "daemon/simulated_camera.h"
+#include "vcalib/drivers/camera/frame_source.h"
+#include "vcalib/drivers/can/dbc.h"
+#include "vcalib/drivers/can/socketcan.h"
+#include "vcalib/drivers/can/vehicle_signals.h"
 
 namespace vcalib {
 
@@ -19,18 +19,19 @@ namespace vcalib {
 /// decoder (vehicle.source can). A simulated vehicle comes with the simulated camera.
 class RuntimeSources {
  public:
-  /// Opens the camera and the vehicle input. The simulated vehicle hands its samples to
-  /// `vehicle_input` (which must outlive this). A CAN bus that does not open yet is not an
-  /// error (it keeps reopening), nor is a disconnected camera. 0, or the exit code: 78
-  /// (configuration: the DBC, the signal mapping, the camera's format), 74 (camera I/O).
-  int open(const DaemonConfig& config, InputQueues* vehicle_input);
+  /// Opens the camera and the vehicle input. `simulated`: the camera when camera.source is sim:
+  /// (it hands the simulated vehicle's samples to its InputQueues), else null. A CAN bus that
+  /// does not open yet is not an error (it keeps reopening), nor is a disconnected camera. 0, or
+  /// the exit code: 78 (configuration: the DBC, the signal mapping, the camera's format), 74
+  /// (camera I/O).
+  int open(const DaemonConfig& config, std::unique_ptr<SimulatedCamera> simulated);
   /// Closes the camera (last at exit: its stream-off can take a driver a while).
   void closeCamera();
 
   FrameSource& camera() { return *camera_; }
   const FrameSource& camera() const { return *camera_; }
   /// The camera when it is the simulated drive (its truth), else null.
-  const SimDriveSource* sim() const { return sim_; }
+  const SimulatedCamera* sim() const { return sim_; }
   /// The CAN bus, null unless vehicle.source is can.
   SocketCanBus* can() { return can_.get(); }
   bool hasCan() const { return can_ != nullptr; }
@@ -48,11 +49,11 @@ class RuntimeSources {
   }
 
  private:
-  int openCamera(const DaemonConfig& config, InputQueues* vehicle_input);
+  int openCamera(const DaemonConfig& config);
   int openCan(const VehicleConfig& vehicle);
 
   std::unique_ptr<FrameSource> camera_;
-  SimDriveSource* sim_ = nullptr;  ///< camera_, when it is the simulated drive
+  SimulatedCamera* sim_ = nullptr;  ///< camera_, when it is the simulated drive
   std::unique_ptr<SocketCanBus> can_;
   Dbc dbc_;
   VehicleSignalDecoder decoder_;

@@ -5,7 +5,7 @@
 #include <chrono>
 #include <deque>
 
-#include "drivers/log.h"
+#include "vcalib/drivers/log.h"
 
 namespace vcalib {
 namespace {

@@ -7,10 +7,10 @@
 #include <thread>
 #include <vector>
 
-#include "daemon/pipeline.h"
 #include "daemon/run_clock.h"
 #include "daemon/runtime_queues.h"
 #include "daemon/runtime_sources.h"
+#include "vcalib/core/pipeline.h"
 
 namespace vcalib {
 

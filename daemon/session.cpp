@@ -1,10 +1,9 @@
 // Session setup shared by vcalibd and replay: camera model, calibrator and Pipeline from config.
 #include "daemon/session.h"
 
-#include "daemon/sim_drive.h"
-#include "drivers/log.h"
-#include "drivers/recorded/intrinsics.h"
-#include "estimator/road_roi.h"
+#include "vcalib/drivers/log.h"
+#include "vcalib/drivers/recorded/intrinsics.h"
+#include "vcalib/estimator/road_roi.h"
 
 namespace vcalib {
 
@@ -33,13 +32,14 @@ void logRoadRoi(const DaemonConfig& config, const CameraModel& camera) {
 }
 }  // namespace
 
-bool loadCameraModel(const DaemonConfig& config, CameraModel* camera, std::string* why) {
+bool loadCameraModel(const DaemonConfig& config, const CameraModel* simulated, CameraModel* camera,
+                     std::string* why) {
   if (config.intrinsics_path.empty()) {
-    if (config.camera.source != CameraConfig::Source::kSim) {
+    if (!simulated) {
       if (why) *why = "intrinsics: required unless camera.source is sim: (an intrinsics file)";
       return false;
     }
-    *camera = scenarioFor(config.camera).camera;
+    *camera = *simulated;
     return true;
   }
   std::string reason;

@@ -5,14 +5,15 @@
 #include <string>
 
 #include "daemon/config.h"
-#include "daemon/pipeline.h"
-#include "estimator/camera_model.h"
+#include "vcalib/core/pipeline.h"
+#include "vcalib/estimator/camera_model.h"
 
 namespace vcalib {
 
-/// Intrinsics: the configured file, or the simulator scenario's camera for a sim: camera without
-/// one. False with *why naming the file or key.
-bool loadCameraModel(const DaemonConfig& config, CameraModel* camera, std::string* why);
+/// Intrinsics: the configured file, or else `simulated` (the simulated drive's camera, null when
+/// there is none). False with *why naming the file or key.
+bool loadCameraModel(const DaemonConfig& config, const CameraModel* simulated, CameraModel* camera,
+                     std::string* why);
 
 /// The estimator (config.method) and the Pipeline around it. Null with *why when the estimator
 /// refuses the camera, nominal mounting or options.

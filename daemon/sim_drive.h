@@ -7,9 +7,9 @@
 #include <vector>
 
 #include "daemon/config.h"
-#include "drivers/can/dbc.h"
-#include "drivers/can/vehicle_signals.h"
 #include "drivers/sim/simulator.h"
+#include "vcalib/drivers/can/dbc.h"
+#include "vcalib/drivers/can/vehicle_signals.h"
 
 namespace vcalib {
 

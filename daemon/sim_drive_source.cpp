@@ -1,13 +1,14 @@
 // SimDriveSource: renders the simulated drive's frames, hands over its vehicle samples, paces both.
 #include "daemon/sim_drive_source.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <thread>
 #include <utility>
 
 #include "daemon/run_clock.h"
-#include "drivers/log.h"
+#include "vcalib/drivers/log.h"
 
 namespace vcalib {
 namespace {
@@ -89,8 +90,35 @@ FrameSourceStats SimDriveSource::stats() const {
 }
 
 std::optional<int64_t> SimDriveSource::monotonicOffsetNs() const {
-  if (!realtime_) return std::nullopt;
-  return mono_offset_ns_.load();
+  const int64_t offset_ns = mono_offset_ns_.load();
+  // Before the first frame there is no clock yet: a made-up offset would move the pipeline's
+  // clock far ahead of the frames, and they would all be judged without their vehicle data.
+  if (!realtime_ || offset_ns == kNoOffset) return std::nullopt;
+  return offset_ns;
+}
+
+SimulatedTruth SimDriveSource::newestTruth() const {
+  const int64_t newest = std::max<int64_t>(0, frames_.load() - 1);
+  const sim::FrameTruth t = drive_->simulator().truth(newest);
+  SimulatedTruth truth;
+  truth.R_VtoC = t.R_VtoC;
+  truth.mount = t.mount;
+  truth.height_m = t.height_m;
+  return truth;
+}
+
+int openSimDriveSource(const DaemonConfig& config, InputQueues* vehicle_input,
+                       std::unique_ptr<SimulatedCamera>* out) {
+  auto drive = std::make_unique<SimDrive>(config.camera);
+  const bool sim_vehicle = config.vehicle.source == VehicleConfig::Source::kSim;
+  std::string why;
+  if (sim_vehicle && !drive->configureVehicle(config.vehicle.signals, &why)) {
+    VCALIB_LOG_ERROR(kLog, "vehicle: %s", why.c_str());
+    return kExitConfig;
+  }
+  *out = std::make_unique<SimDriveSource>(std::move(drive), config.camera,
+                                          sim_vehicle ? vehicle_input : nullptr);
+  return 0;
 }
 
 }  // namespace vcalib

@@ -10,7 +10,7 @@
 #include "daemon/config.h"
 #include "daemon/runtime_queues.h"
 #include "daemon/sim_drive.h"
-#include "drivers/camera/frame_source.h"
+#include "daemon/simulated_camera.h"
 
 namespace vcalib {
 
@@ -21,7 +21,7 @@ namespace vcalib {
 /// frame periods, each sample at its own time on that clock; without it, as fast as it is read.
 /// read() and open()/close() belong to one thread; state(), stats() and the accessors below may
 /// be called from others.
-class SimDriveSource final : public FrameSource {
+class SimDriveSource final : public SimulatedCamera {
  public:
   /// `vehicle_input`: where the simulated vehicle's samples go; null when the vehicle is not
   /// simulated (vehicle.source none). It must outlive the source.
@@ -41,13 +41,13 @@ class SimDriveSource final : public FrameSource {
   std::optional<int64_t> frameCount() const override { return drive_->frameCount(); }
   int64_t framePeriodNs() const override { return drive_->framePeriodNs(); }
 
-  /// Paced: frames are due at their drive time plus monotonicOffsetNs().
-  bool realtime() const { return realtime_; }
-  /// Paced: CLOCK_MONOTONIC minus the drive's clock (set at the first frame, 0 before it).
-  /// Unpaced: none, the drive has no clock but its frames.
-  std::optional<int64_t> monotonicOffsetNs() const;
-  /// CPU time spent rendering frames in read(), s (not the pre-rendering).
-  double renderCpuS() const { return render_cpu_s_; }
+  const CameraModel& cameraModel() const override { return drive_->camera(); }
+  bool realtime() const override { return realtime_; }
+  /// Paced: set at the first frame, none before it.
+  std::optional<int64_t> monotonicOffsetNs() const override;
+  /// Not the pre-rendering.
+  double renderCpuS() const override { return render_cpu_s_; }
+  SimulatedTruth newestTruth() const override;
   /// The drive (its simulator's truth).
   const SimDrive& drive() const { return *drive_; }
 
@@ -60,13 +60,18 @@ class SimDriveSource final : public FrameSource {
   const bool prerender_;
   InputQueues* vehicle_input_;
   std::atomic<SourceState> state_{SourceState::kClosed};
-  std::vector<Frame> prerendered_;  ///< camera.sim.prerender: the whole drive
-  int64_t next_ = 0;                ///< index of the next frame
-  std::atomic<int64_t> frames_{0};  ///< frames delivered
-  int64_t start_mono_ns_ = 0;       ///< the first read(): frame 0 is due then
-  int64_t prev_t_ns_ = 0;           ///< drive time of the previous frame
-  std::atomic<int64_t> mono_offset_ns_{0};
+  std::vector<Frame> prerendered_;                 ///< camera.sim.prerender: the whole drive
+  int64_t next_ = 0;                               ///< index of the next frame
+  std::atomic<int64_t> frames_{0};                 ///< frames delivered
+  int64_t start_mono_ns_ = 0;                      ///< the first read(): frame 0 is due then
+  int64_t prev_t_ns_ = 0;                          ///< drive time of the previous frame
+  static constexpr int64_t kNoOffset = INT64_MIN;  ///< before the first frame
+  std::atomic<int64_t> mono_offset_ns_{kNoOffset};
   std::atomic<double> render_cpu_s_{0.0};
 };
+
+/// The SimulatedCameraFactory of the simulator (vcalib simulate, the tests).
+int openSimDriveSource(const DaemonConfig& config, InputQueues* vehicle_input,
+                       std::unique_ptr<SimulatedCamera>* out);
 
 }  // namespace vcalib

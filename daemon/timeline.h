@@ -6,8 +6,8 @@
 
 #include <Eigen/Core>
 
-#include "estimator/calibration.h"
-#include "estimator/mounting.h"
+#include "vcalib/estimator/calibration.h"
+#include "vcalib/estimator/mounting.h"
 
 namespace vcalib {
 

@@ -11,6 +11,7 @@ int main(int argc, char** argv) {
   vcalib::cli::addDbcInfoCommand(app);
   vcalib::cli::addCanDecodeCommand(app);
   vcalib::cli::addSimExportCommand(app);
+  vcalib::cli::addSimulateCommand(app);
   CLI11_PARSE(app, argc, argv);
   return 0;
 }

@@ -6,18 +6,16 @@
 
 #include "daemon/config.h"
 #include "daemon/runtime.h"
-#include "drivers/log.h"
+#include "vcalib/drivers/log.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"vcalibd: online extrinsic calibration of one camera"};
   std::string config_path;
   vcalib::RuntimeOptions options;
   bool check_only = false;
-  bool quiet = false;
   app.add_option("--config", config_path, "configuration file (YAML)")->required();
   app.add_flag("--progress", options.print_progress,
-               "print a summary line per second and the final extrinsics (default for sim:)");
-  app.add_flag("--quiet", quiet, "no progress lines, even for a sim: camera");
+               "print a summary line per second and the final extrinsics");
   app.add_flag("--check-config", check_only, "validate the configuration and exit");
   CLI11_PARSE(app, argc, argv);
 
@@ -28,8 +26,13 @@ int main(int argc, char** argv) {
     return vcalib::kExitConfig;
   }
   vcalib::setLogLevel(config.log_level);
-  if (config.camera.source == vcalib::CameraConfig::Source::kSim && !quiet)
-    options.print_progress = true;
+  if (config.camera.source == vcalib::CameraConfig::Source::kSim) {
+    VCALIB_LOG_ERROR("vcalibd",
+                     "%s: camera.source: sim: vcalibd has no simulator; run a simulated drive with "
+                     "`vcalib simulate --config %s`",
+                     config_path.c_str(), config_path.c_str());
+    return vcalib::kExitConfig;
+  }
   if (check_only) {
     std::printf("%s: ok\n", config_path.c_str());
     return 0;

@@ -1,7 +1,7 @@
 // --viz pictures: frame-pair overlays (tracks, road features, horizon, lanes), and the PNG writer.
 #include "daemon/viz.h"
 #include "daemon/viz_draw.h"
-#include "drivers/string_format.h"
+#include "vcalib/drivers/string_format.h"
 
 #include <algorithm>
 #include <array>

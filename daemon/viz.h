@@ -10,11 +10,11 @@
 #include <opencv2/core.hpp>
 
 #include "daemon/timeline.h"
-#include "estimator/calibration.h"
-#include "estimator/camera_model.h"
-#include "estimator/diagnostics.h"
-#include "estimator/mounting.h"
-#include "estimator/types.h"
+#include "vcalib/estimator/calibration.h"
+#include "vcalib/estimator/camera_model.h"
+#include "vcalib/estimator/diagnostics.h"
+#include "vcalib/estimator/mounting.h"
+#include "vcalib/estimator/types.h"
 
 namespace vcalib {
 

@@ -1,7 +1,7 @@
 // --viz convergence plots: yaw, pitch, roll and height against time, with 95% or spread bands.
 #include "daemon/viz.h"
 #include "daemon/viz_draw.h"
-#include "drivers/string_format.h"
+#include "vcalib/drivers/string_format.h"
 
 #include <algorithm>
 #include <array>

@@ -1,5 +1,5 @@
 // Leveled logging to stderr with syslog "<N>" prefixes that journald understands.
-#include "drivers/log.h"
+#include "vcalib/drivers/log.h"
 
 #include <unistd.h>
 

@@ -1,5 +1,5 @@
 // printf-style formatting into a std::string.
-#include "drivers/string_format.h"
+#include "vcalib/drivers/string_format.h"
 
 #include <cstdarg>
 #include <cstdio>

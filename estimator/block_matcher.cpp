@@ -1,5 +1,5 @@
 // Shi-Tomasi grid corners, 16 x 16 SAD block matching (Miksch et al. 2010 Sec. III-C: Harris, SAD).
-#include "estimator/block_matcher.h"
+#include "vcalib/estimator/block_matcher.h"
 
 #include <algorithm>
 #include <climits>

@@ -1,5 +1,5 @@
 // Calibration status names (the result JSON and LCM contract).
-#include "estimator/calibration.h"
+#include "vcalib/estimator/calibration.h"
 
 namespace vcalib {
 

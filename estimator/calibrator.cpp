@@ -1,7 +1,7 @@
 // makeCalibrator (PairMeasurer + CalibratorCore) and CalibratorOptions::isValid.
-#include "estimator/calibrator.h"
+#include "vcalib/estimator/calibrator.h"
 
-#include "estimator/calibrator_core.h"
+#include "vcalib/estimator/calibrator_core.h"
 
 namespace vcalib {
 

@@ -1,5 +1,5 @@
 // CalibratorCore: filters, drift detection and status of the calibrator (see calibrator_core.h).
-#include "estimator/calibrator_core.h"
+#include "vcalib/estimator/calibrator_core.h"
 
 #include <algorithm>
 #include <array>

@@ -1,5 +1,5 @@
 // Pinhole + OpenCV distortion model: projection and iterative undistortion.
-#include "estimator/camera_model.h"
+#include "vcalib/estimator/camera_model.h"
 
 #include <cmath>
 

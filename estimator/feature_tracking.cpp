@@ -1,5 +1,5 @@
 // FAST corners on a grid and pyramidal KLT tracking with predicted initial flow.
-#include "estimator/feature_tracking.h"
+#include "vcalib/estimator/feature_tracking.h"
 
 #include <algorithm>
 

@@ -1,5 +1,5 @@
 // IekfFilter: prediction, feature-level iterated update, gates and covariance checks (see header).
-#include "estimator/iekf_filter.h"
+#include "vcalib/estimator/iekf_filter.h"
 
 #include <algorithm>
 #include <cmath>
@@ -8,7 +8,7 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 
-#include "estimator/calibrator_core.h"
+#include "vcalib/estimator/calibrator_core.h"
 
 namespace vcalib {
 namespace {

@@ -1,5 +1,5 @@
 // LeverArmEstimator: the camera's distance ahead of the rear axle (docs/architecture.md).
-#include "estimator/lever_arm.h"
+#include "vcalib/estimator/lever_arm.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,5 +1,5 @@
 // Mounting angles <-> R_e conversions.
-#include "estimator/mounting.h"
+#include "vcalib/estimator/mounting.h"
 
 #include <algorithm>
 #include <cmath>

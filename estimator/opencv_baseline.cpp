@@ -1,5 +1,5 @@
 // Stock-OpenCV comparison estimator (see opencv_baseline.h); a benchmark baseline only.
-#include "estimator/opencv_baseline.h"
+#include "vcalib/estimator/opencv_baseline.h"
 
 #include <algorithm>
 #include <cmath>
@@ -9,7 +9,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/video/tracking.hpp>
 
-#include "estimator/calibrator_core.h"
+#include "vcalib/estimator/calibrator_core.h"
 
 namespace vcalib {
 namespace {

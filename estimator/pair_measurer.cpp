@@ -1,5 +1,5 @@
 // PairMeasurer: tracking -> t_c -> rectification -> road disparities -> R_e, theta, height.
-#include "estimator/pair_measurer.h"
+#include "vcalib/estimator/pair_measurer.h"
 
 #include <cmath>
 

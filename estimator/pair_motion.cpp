@@ -1,6 +1,6 @@
 // Rotation-aware pair motion: derotate by the prior, 2-point RANSAC, robust Gauss-Newton over
 // rotation and translation direction with the prior, repeated; t_c in the mid frame.
-#include "estimator/pair_motion.h"
+#include "vcalib/estimator/pair_motion.h"
 
 #include <cmath>
 #include <limits>

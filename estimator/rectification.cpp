@@ -1,5 +1,5 @@
 // Virtual camera selection, rectification maps (distortion folded in) and their cache.
-#include "estimator/rectification.h"
+#include "vcalib/estimator/rectification.h"
 
 #include <algorithm>
 #include <cmath>

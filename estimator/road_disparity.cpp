@@ -1,5 +1,5 @@
 // Road feature extraction (gradient + NMS) and 1-D SSD disparity with sub-pixel refinement.
-#include "estimator/road_disparity.h"
+#include "vcalib/estimator/road_disparity.h"
 
 #include <algorithm>
 #include <cmath>

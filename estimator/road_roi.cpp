@@ -1,5 +1,5 @@
 // Road ROI derivation: near limit from visibility, far limit from the resolution along the road.
-#include "estimator/road_roi.h"
+#include "vcalib/estimator/road_roi.h"
 
 #include <algorithm>
 #include <cmath>

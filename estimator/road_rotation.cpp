@@ -1,5 +1,5 @@
 // Road-plane rotation: disparity d = A v + B in the motion-aligned frame, RANSAC + LS fit.
-#include "estimator/road_rotation.h"
+#include "vcalib/estimator/road_rotation.h"
 
 #include <algorithm>
 #include <cmath>

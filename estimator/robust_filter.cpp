@@ -1,5 +1,5 @@
 // Miksch et al. 2010 Sec. IV windowed recursive filter (see robust_filter.h and docs/estimator.md).
-#include "estimator/robust_filter.h"
+#include "vcalib/estimator/robust_filter.h"
 
 #include <algorithm>
 #include <cmath>

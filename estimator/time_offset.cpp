@@ -1,5 +1,5 @@
 // TimeOffsetEstimator: the camera-to-CAN time offset (see time_offset.h, docs/architecture.md).
-#include "estimator/time_offset.h"
+#include "vcalib/estimator/time_offset.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,5 +1,5 @@
 // Pure-translation epipolar geometry: 2-point RANSAC, Sampson refinement and sign of t_c.
-#include "estimator/translation.h"
+#include "vcalib/estimator/translation.h"
 
 #include <algorithm>
 #include <cmath>

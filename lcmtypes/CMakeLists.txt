@@ -20,7 +20,7 @@ add_dependencies(vcalib_lcmtypes vcalib_lcmtypes_gen)
 target_include_directories(vcalib_lcmtypes SYSTEM INTERFACE ${_gen_dir})
 target_link_libraries(vcalib_lcmtypes INTERFACE PkgConfig::LCM)
 install(FILES ${VCALIB_LCM_DEFS} DESTINATION ${CMAKE_INSTALL_DATADIR}/vcalib/lcmtypes)
-install(DIRECTORY ${_gen_dir}/vcalib DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/vcalib/lcmtypes)
+install(FILES ${_outputs} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/vcalib COMPONENT dev)  # <vcalib/extrinsics_t.hpp>
 
 # --- Python: package `vcalib` (one module per type), pure standard library (struct, io). ---
 # Generated afresh each time (lcm-gen -p adds to an existing __init__.py instead of rewriting it).

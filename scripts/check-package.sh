@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Checks installation and packaging: cmake --install into a DESTDIR, cpack -G DEB, dpkg-deb -c.
+# Checks installation and packaging: cmake --install into a DESTDIR, cpack -G DEB (the packages
+# vcalib, libvcalib0 and libvcalib-dev), dpkg-deb -c.
 # Usage: scripts/check-package.sh [BUILD_DIR] [OUTPUT_DIR]   (build first: cmake --build BUILD_DIR)
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
@@ -22,8 +23,6 @@ expected=(
   usr/lib/udev/rules.d/60-vcalib-gpio.rules
   usr/share/vcalib/lcmtypes/extrinsics_t.lcm
   usr/share/vcalib/lcmtypes/status_t.lcm
-  usr/include/vcalib/lcmtypes/vcalib/extrinsics_t.hpp
-  usr/include/vcalib/lcmtypes/vcalib/status_t.hpp
   usr/share/doc/vcalib/operations.md
   usr/lib/python3/dist-packages/vcalib/__init__.py
   usr/share/doc/vcalib/examples/python/decode_lcm_log.py
@@ -39,6 +38,16 @@ if [ -f "$build/java/vcalib-lcmtypes.jar" ]; then
   jar_link="usr/share/java/vcalib-lcmtypes.jar -> vcalib-lcmtypes-$version.jar"
 fi
 for e in "${examples[@]}"; do expected+=("usr/share/vcalib/examples/$e"); done
+# The SDK (docs/embedding.md): libvcalib0 and libvcalib-dev.
+libdir=usr/$(sed -n 's/^CMAKE_INSTALL_LIBDIR:PATH=//p' "$build/CMakeCache.txt")
+expected_libs=()
+expected_dev=(usr/include/vcalib/extrinsics_t.hpp usr/include/vcalib/status_t.hpp
+              usr/include/vcalib/core/pipeline.h usr/include/vcalib/estimator/calibrator.h
+              "$libdir/cmake/vcalib/vcalibConfig.cmake" "$libdir/cmake/vcalib/vcalibTargets.cmake")
+for part in estimator core drivers; do
+  expected_libs+=("$libdir/libvcalib_$part.so.0.1.0")
+  expected_dev+=("$libdir/libvcalib_$part.a" "$libdir/pkgconfig/vcalib-$part.pc")
+done
 
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
@@ -47,7 +56,7 @@ echo "== cmake --install $build --prefix /usr (DESTDIR=$tmp/root)"
 DESTDIR="$tmp/root" cmake --install "$build" --prefix /usr >"$tmp/install.log" ||
   { cat "$tmp/install.log" >&2; fail "cmake --install failed"; }
 (cd "$tmp/root" && find . -type f | sed 's|^\./||' | sort) | tee "$tmp/installed.txt"
-for e in "${expected[@]}"; do
+for e in "${expected[@]}" "${expected_libs[@]}" "${expected_dev[@]}"; do
   grep -qxF "$e" "$tmp/installed.txt" || fail "cmake --install did not install $e"
 done
 if [ -n "$jar_link" ]; then
@@ -61,14 +70,29 @@ echo "== cpack -G DEB (output $out)"
 mkdir -p "$out"
 (cd "$build" && cpack -G DEB -B "$out" >"$tmp/cpack.log" 2>&1) ||
   { cat "$tmp/cpack.log" >&2; fail "cpack -G DEB failed"; }
-deb=$(ls -t "$out"/*.deb 2>/dev/null | head -n1)
-[ -n "$deb" ] || fail "cpack produced no .deb in $out"
 rm -rf "$out/_CPack_Packages"
+# contains DEB FILE...: each file is in the package
+contains() {
+  local deb=$1; shift
+  dpkg-deb -c "$deb" > "$tmp/deb.txt"
+  for e in "$@"; do grep -qE " \./$e\$" "$tmp/deb.txt" || fail "$deb does not contain /$e"; done
+}
+newest() { ls -t "$out"/$1_*.deb 2>/dev/null | head -n1; }
+lib_deb=$(newest libvcalib0) dev_deb=$(newest libvcalib-dev)
+[ -n "$lib_deb" ] && [ -n "$dev_deb" ] || fail "cpack made no libvcalib0 or libvcalib-dev .deb in $out"
+contains "$lib_deb" "${expected_libs[@]}"
+contains "$dev_deb" "${expected_dev[@]}"
+dpkg-deb -f "$lib_deb" Depends | grep -q 'libopencv' || fail "$lib_deb: no OpenCV in Depends"
+dpkg-deb -I "$lib_deb" shlibs > /dev/null || fail "$lib_deb has no shlibs file"
+dpkg-deb -f "$dev_deb" Depends | grep -q "libvcalib0 (= " || fail "$dev_deb does not depend on libvcalib0"
+deb=$(newest vcalib)
+[ -n "$deb" ] || fail "cpack produced no vcalib .deb in $out"
 echo "== dpkg-deb -c $deb"
 dpkg-deb -c "$deb" | tee "$tmp/deb.txt"
 for e in "${expected[@]}"; do
   grep -qE " \./$e\$" "$tmp/deb.txt" || fail "$deb does not contain /$e"
 done
+grep -q 'libvcalib\|/include/' "$tmp/deb.txt" && fail "$deb contains SDK files (libvcalib0 or libvcalib-dev's)"
 if [ -n "$jar_link" ]; then
   grep -qF " ./$jar_link" "$tmp/deb.txt" || fail "$deb does not contain the link /$jar_link"
 fi
@@ -76,4 +100,10 @@ dpkg-deb -I "$deb"
 for s in postinst prerm postrm; do
   dpkg-deb -I "$deb" "$s" >/dev/null 2>&1 || fail "$deb has no $s script"
 done
-echo "check-package: OK: $deb"
+# lintian: no error in any package (the warnings left, and why: docs/operations.md, "Packages").
+echo "== lintian"
+for d in "$deb" "$lib_deb" "$dev_deb"; do
+  lintian --tag-display-limit 0 "$d" 2>&1 | grep -v 'running with root privileges' | tee "$tmp/lintian.txt" || true
+  if grep -q '^E: ' "$tmp/lintian.txt"; then fail "lintian reports errors in $d"; fi
+done
+echo "check-package: OK: $deb $lib_deb $dev_deb"

@@ -23,6 +23,8 @@ BUILD_PKGS=(
   # installed yet, 0.2 MB where openjdk-17 already is (the project's machines); the rest of this
   # list is ~1.9 GB installed. -DVCALIB_JAVA=OFF builds without them.
   python3 default-jdk-headless liblcm-java
+  # scripts/check-package.sh (CTest systemd.package): no lintian error in the .deb packages.
+  lintian
 )
 # Only for the hardware-in-the-loop VM test (tests/hil/).
 HIL_PKGS=(qemu-system-x86 busybox-static cpio kmod v4l-utils xz-utils python3 make gcc bc udev)

@@ -12,7 +12,7 @@ add_library(vcalib_kitti_truth STATIC ${CMAKE_CURRENT_SOURCE_DIR}/recorded/kitti
 target_link_libraries(vcalib_kitti_truth PUBLIC Eigen3::Eigen)
 target_include_directories(vcalib_kitti_truth PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 add_library(vcalib_real_drive_score STATIC ${CMAKE_CURRENT_SOURCE_DIR}/recorded/real_drive_score.cpp)
-target_link_libraries(vcalib_real_drive_score PUBLIC vcalib_kitti_truth vcalib_daemon)
+target_link_libraries(vcalib_real_drive_score PUBLIC vcalib_kitti_truth vcalib_tools)
 
 function(vcalib_test area)
   vcalib_sources(_srcs ${CMAKE_CURRENT_SOURCE_DIR}/${area}/*.cpp)
@@ -31,11 +31,12 @@ endfunction()
 
 vcalib_test(estimator vcalib_estimator)       # exact math, no images
 vcalib_test(estimator_sim vcalib_estimator vcalib_sim)  # image-based, on simulator drives
+vcalib_test(core vcalib_core)  # the pipeline around the estimator (no LCM, systemd or YAML)
 vcalib_test(sim vcalib_sim)
 vcalib_test(can vcalib_can vcalib_sim)
 vcalib_test(devices vcalib_devices opencv_imgcodecs)  # imencode makes test JPEGs
 vcalib_test(recorded vcalib_recorded vcalib_sim vcalib_kitti_truth)
-vcalib_test(daemon vcalib_daemon vcalib_real_drive_score)
+vcalib_test(daemon vcalib_tools vcalib_real_drive_score)
 
 # vcalibd loads only the shared libraries its own code needs (daemon/CMakeLists.txt): no image-file
 # or video codecs, which added 113 libraries and ~40 MB to every camera's process.
@@ -64,6 +65,26 @@ add_test(NAME daemon.VcalibdV4l2WithSimVehicleIsAConfigError
                         [ $rc -eq 78 ] && grep -q 'vehicle.source: sim:' \"$2.err\""
                  sh $<TARGET_FILE:vcalibd> ${CMAKE_CURRENT_BINARY_DIR}/v4l2_sim_vehicle.yaml)
 set_tests_properties(daemon.VcalibdV4l2WithSimVehicleIsAConfigError PROPERTIES LABELS daemon)
+
+# vcalibd has no simulator (daemon/CMakeLists.txt): a sim: camera is a configuration error that
+# points to `vcalib simulate`, and no simulator code is in the executable.
+add_test(NAME daemon.VcalibdHasNoSimulator
+         COMMAND sh -c "\"$1\" --config \"$2\" --check-config 2> \"$3\"; rc=$?; cat \"$3\"; \
+                        [ $rc -eq 78 ] && grep -q 'camera.source: sim: vcalibd has no simulator; run a simulated drive with .vcalib simulate' \"$3\" || exit 1; \
+                        n=$(nm -C \"$1\" | grep -c 'vcalib::sim::DriveSimulator\\|vcalib::SimDrive'); echo \"simulator symbols: $n\"; [ $n -eq 0 ]"
+                 sh $<TARGET_FILE:vcalibd> ${PROJECT_SOURCE_DIR}/systemd/examples/sim-demo.yaml
+                 ${CMAKE_CURRENT_BINARY_DIR}/vcalibd_sim.err)
+set_tests_properties(daemon.VcalibdHasNoSimulator PROPERTIES LABELS daemon)
+
+# The SDK as an integrator uses it (docs/embedding.md): install into a temporary prefix, build
+# examples/embed against it (CMake package and pkg-config), run it on a simulated recording. Not
+# in a sanitizer build: its installed libraries need the sanitizer runtime loaded first.
+if(NOT VCALIB_SANITIZE)
+  add_test(NAME sdk.InstallAndBuildEmbedExample
+           COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/sdk/check_install.sh ${CMAKE_BINARY_DIR}
+                   ${PROJECT_SOURCE_DIR} $<TARGET_FILE:vcalib> ${CMAKE_CURRENT_BINARY_DIR}/sdk_work)
+  set_tests_properties(sdk.InstallAndBuildEmbedExample PROPERTIES LABELS sdk TIMEOUT 600)
+endif()
 
 # The VM test's frame player (tests/hil/run.sh copies it into the guest with vcalibd).
 add_executable(vcalib-hil-play-frames ${CMAKE_CURRENT_SOURCE_DIR}/hil/play_frames.cpp)

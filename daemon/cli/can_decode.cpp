@@ -6,8 +6,8 @@
 #include <vector>
 
 #include "daemon/cli/commands.h"
-#include "drivers/can/can_tools.h"
-#include "drivers/can/dbc.h"
+#include "vcalib/drivers/can/can_tools.h"
+#include "vcalib/drivers/can/dbc.h"
 
 namespace vcalib::cli {
 

@@ -12,5 +12,6 @@ void addMonitorCommand(CLI::App& app);
 void addDbcInfoCommand(CLI::App& app);
 void addCanDecodeCommand(CLI::App& app);
 void addSimExportCommand(CLI::App& app);
+void addSimulateCommand(CLI::App& app);
 
 }  // namespace vcalib::cli

@@ -5,8 +5,8 @@
 #include <string>
 
 #include "daemon/cli/commands.h"
-#include "drivers/can/can_tools.h"
-#include "drivers/can/dbc.h"
+#include "vcalib/drivers/can/can_tools.h"
+#include "vcalib/drivers/can/dbc.h"
 
 namespace vcalib::cli {
 

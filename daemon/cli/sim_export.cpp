@@ -1,4 +1,5 @@
-// vcalib sim-export: writes a simulated drive as raw video frames + candump log (for the VM test).
+// vcalib sim-export: writes a simulated drive as raw video + candump log (the VM test) or as a
+// recording that replay and the embedding example read (--recording).
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -6,10 +7,11 @@
 #include <string>
 
 #include "daemon/cli/commands.h"
-#include "drivers/can/can_frame.h"
-#include "drivers/recorded/intrinsics.h"
+#include "drivers/sim/drive_writer.h"
 #include "drivers/sim/sim_can.h"
 #include "drivers/sim/simulator.h"
+#include "vcalib/drivers/can/can_frame.h"
+#include "vcalib/drivers/recorded/intrinsics.h"
 
 namespace vcalib::cli {
 namespace {
@@ -26,6 +28,7 @@ struct SimExportOptions {
   std::string format = "yuyv";
   std::string can_interface = "vcan0";
   std::string out_dir;
+  bool recording = false;  ///< the recorded-drive layout of sim::writeDrive instead
 };
 
 int runSimExport(const SimExportOptions& o) {
@@ -42,6 +45,16 @@ int runSimExport(const SimExportOptions& o) {
   }
   const sim::DriveSimulator drive(s);
   const std::string dir = o.out_dir;
+  if (o.recording) {
+    if (!sim::writeDrive(drive, dir, &why)) {
+      std::fprintf(stderr, "vcalib sim-export: %s\n", why.c_str());
+      return 1;
+    }
+    std::printf("vcalib sim-export: %lld frames %dx%d at %.1f fps, %.1f s, as a recording in %s\n",
+                static_cast<long long>(drive.frameCount()), o.width, o.height, o.fps,
+                drive.durationS(), dir.c_str());
+    return 0;
+  }
   if (!recorded::saveIntrinsicsOpenCv(dir + "/intrinsics.yaml", s.camera, &why)) {
     std::fprintf(stderr, "vcalib sim-export: %s\n", why.c_str());
     return 1;
@@ -121,6 +134,9 @@ void addSimExportCommand(CLI::App& app) {
   sub->add_option("--seed", opts->seed);
   sub->add_option("--format", opts->format, "yuyv or grey")->check(CLI::IsMember({"yuyv", "grey"}));
   sub->add_option("--can-interface", opts->can_interface, "Interface name written in the log");
+  sub->add_flag("--recording", opts->recording,
+                "Write a recording instead: frames/ (PNG, timestamps.txt), intrinsics.yaml, "
+                "can.log, vehicle.dbc, motion.csv, truth.csv (vcalib replay --frames reads it)");
   sub->callback([opts] {
     if (const int rc = runSimExport(*opts); rc != 0) throw CLI::RuntimeError(rc);
   });

@@ -1,5 +1,5 @@
 // Exponential back-off between reconnection attempts.
-#include "drivers/camera/backoff.h"
+#include "vcalib/drivers/camera/backoff.h"
 
 #include <algorithm>
 

@@ -1,5 +1,5 @@
 // Names of frame-source states (published in vcalib.status_t.camera_state).
-#include "drivers/camera/frame_source.h"
+#include "vcalib/drivers/camera/frame_source.h"
 
 namespace vcalib {
 

@@ -1,5 +1,5 @@
 // Capture pixel formats (GREY, YUYV, UYVY, NV12, MJPEG) and their conversion to 8-bit grey.
-#include "drivers/camera/pixel_format.h"
+#include "vcalib/drivers/camera/pixel_format.h"
 
 #include <linux/videodev2.h>
 

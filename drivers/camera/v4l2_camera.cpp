@@ -1,5 +1,5 @@
 // V4L2Camera: a /dev/videoN capture device as a FrameSource (mmap streaming, grey frames, reopen).
-#include "drivers/camera/v4l2_camera.h"
+#include "vcalib/drivers/camera/v4l2_camera.h"
 
 #include <linux/videodev2.h>
 #include <poll.h>
@@ -9,7 +9,7 @@
 #include <cmath>
 #include <cstring>
 
-#include "drivers/log.h"
+#include "vcalib/drivers/log.h"
 
 namespace vcalib {
 

@@ -1,5 +1,5 @@
 // V4L2Device: the thin system-call layer under V4L2Camera (kernel implementation; fakes in tests).
-#include "drivers/camera/v4l2_device.h"
+#include "vcalib/drivers/camera/v4l2_device.h"
 
 #include <fcntl.h>
 #include <poll.h>

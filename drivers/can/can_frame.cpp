@@ -1,5 +1,5 @@
 // Formatting of CAN frames in candump's ID#DATA notation.
-#include "drivers/can/can_frame.h"
+#include "vcalib/drivers/can/can_frame.h"
 
 #include <cstdio>
 

@@ -1,13 +1,13 @@
 // dbc-info listings (text, JSON) and candump-to-CSV decoding for the vcalib subcommands.
-#include "drivers/can/can_tools.h"
+#include "vcalib/drivers/can/can_tools.h"
 
 #include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <map>
 
-#include "drivers/can/candump_log.h"
-#include "drivers/can/dbc_codec.h"
+#include "vcalib/drivers/can/candump_log.h"
+#include "vcalib/drivers/can/dbc_codec.h"
 
 namespace vcalib {
 

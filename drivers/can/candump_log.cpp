@@ -1,5 +1,5 @@
 // candump -l log format: line parser, line formatter and file reader.
-#include "drivers/can/candump_log.h"
+#include "vcalib/drivers/can/candump_log.h"
 
 #include <cstdio>
 

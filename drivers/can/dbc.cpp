@@ -1,5 +1,5 @@
 // DBC text parser: tokenizer and statement parser, tolerant of the quirks of real files.
-#include "drivers/can/dbc.h"
+#include "vcalib/drivers/can/dbc.h"
 
 #include <charconv>
 #include <cmath>

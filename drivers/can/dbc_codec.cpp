@@ -1,5 +1,5 @@
 // Bit-exact DBC signal codec (Intel and Motorola byte order) and multiplexed message decoding.
-#include "drivers/can/dbc_codec.h"
+#include "vcalib/drivers/can/dbc_codec.h"
 
 #include <cmath>
 #include <cstring>

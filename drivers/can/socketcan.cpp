@@ -1,5 +1,5 @@
 // SocketCAN raw-socket driver: open/bind with filters, poll + recvmsg with timestamps, reopen.
-#include "drivers/can/socketcan.h"
+#include "vcalib/drivers/can/socketcan.h"
 
 #include <linux/can.h>
 #include <linux/can/error.h>
@@ -15,7 +15,7 @@
 #include <cstring>
 #include <ctime>
 
-#include "drivers/log.h"
+#include "vcalib/drivers/log.h"
 
 namespace vcalib {
 

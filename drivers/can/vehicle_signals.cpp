@@ -1,10 +1,10 @@
 // Vehicle speed and yaw rate from configured DBC signals: resolution, decoding, units, staleness.
-#include "drivers/can/vehicle_signals.h"
+#include "vcalib/drivers/can/vehicle_signals.h"
 
 #include <algorithm>
 #include <cmath>
 
-#include "drivers/can/dbc_codec.h"
+#include "vcalib/drivers/can/dbc_codec.h"
 
 namespace vcalib {
 

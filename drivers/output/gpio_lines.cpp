@@ -1,6 +1,6 @@
 // GPIO outputs through libgpiod 1.6: status lines ("calibrated", "drift alarm") and a camera
 // trigger.
-#include "drivers/output/gpio_lines.h"
+#include "vcalib/drivers/output/gpio_lines.h"
 
 #include <gpiod.h>
 
@@ -8,7 +8,7 @@
 #include <cmath>
 #include <cstring>
 
-#include "drivers/log.h"
+#include "vcalib/drivers/log.h"
 
 namespace vcalib {
 

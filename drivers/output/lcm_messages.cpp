@@ -1,24 +1,12 @@
 // Pure conversions of a Calibration and the daemon's health into the public LCM messages.
-#include "drivers/output/lcm_messages.h"
+#include "vcalib/drivers/output/lcm_messages.h"
 
 #include <cmath>
 #include <limits>
 
-#include "estimator/mounting.h"
+#include "vcalib/estimator/mounting.h"
 
 namespace vcalib {
-
-const char* toString(DriftLevel level) {
-  switch (level) {
-    case DriftLevel::kOk:
-      return "ok";
-    case DriftLevel::kWarning:
-      return "warning";
-    case DriftLevel::kAlarm:
-      return "alarm";
-  }
-  return "ok";
-}
 
 int8_t toMessageStatus(CalibrationStatus status) {
   switch (status) {

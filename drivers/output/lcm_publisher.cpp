@@ -1,6 +1,6 @@
 // LcmPublisher: publishes vcalib.extrinsics_t, extrinsics_v2_t, extrinsics_v3_t and status_t on
 // configurable LCM channels.
-#include "drivers/output/lcm_publisher.h"
+#include "vcalib/drivers/output/lcm_publisher.h"
 
 #include <cctype>
 #include <cerrno>
@@ -10,7 +10,7 @@
 
 #include <lcm/lcm-cpp.hpp>
 
-#include "drivers/log.h"
+#include "vcalib/drivers/log.h"
 
 namespace vcalib {
 

@@ -1,6 +1,6 @@
 // ImageFolderSource: a FrameSource over a folder of image files with a timestamp file or a fixed
 // rate.
-#include "drivers/recorded/image_folder_source.h"
+#include "vcalib/drivers/recorded/image_folder_source.h"
 
 #include <algorithm>
 #include <cerrno>
@@ -10,8 +10,8 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
-#include "drivers/log.h"
-#include "drivers/recorded/timestamps.h"
+#include "vcalib/drivers/log.h"
+#include "vcalib/drivers/recorded/timestamps.h"
 
 namespace vcalib::recorded {
 namespace fs = std::filesystem;

@@ -1,5 +1,5 @@
 // Camera intrinsics files: OpenCV FileStorage YAML and ROS camera_info YAML (read), OpenCV (write).
-#include "drivers/recorded/intrinsics.h"
+#include "vcalib/drivers/recorded/intrinsics.h"
 
 #include <cmath>
 #include <vector>
@@ -7,7 +7,7 @@
 #include <yaml-cpp/yaml.h>
 #include <opencv2/core/persistence.hpp>
 
-#include "drivers/recorded/text_file.h"
+#include "vcalib/drivers/recorded/text_file.h"
 
 namespace vcalib::recorded {
 namespace {

@@ -1,14 +1,14 @@
 // KITTI odometry sequences: image_X/, calib.txt, times.txt (or 10 Hz), poses.txt -> RecordedDrive.
-#include "drivers/recorded/kitti_odometry.h"
+#include "vcalib/drivers/recorded/kitti_odometry.h"
 
 #include <cmath>
 #include <filesystem>
 
 #include <Eigen/Geometry>
 
-#include "drivers/recorded/image_folder_source.h"
-#include "drivers/recorded/intrinsics.h"
-#include "drivers/recorded/text_file.h"
+#include "vcalib/drivers/recorded/image_folder_source.h"
+#include "vcalib/drivers/recorded/intrinsics.h"
+#include "vcalib/drivers/recorded/text_file.h"
 
 namespace vcalib::recorded {
 namespace fs = std::filesystem;

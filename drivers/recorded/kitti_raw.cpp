@@ -1,16 +1,16 @@
 // KITTI raw drives: image_0X/data + timestamps, oxts (vf, wu), calib_cam_to_cam.txt ->
 // RecordedDrive.
-#include "drivers/recorded/kitti_raw.h"
+#include "vcalib/drivers/recorded/kitti_raw.h"
 
 #include <cmath>
 #include <filesystem>
 #include <map>
 
-#include "drivers/log.h"
-#include "drivers/recorded/image_folder_source.h"
-#include "drivers/recorded/intrinsics.h"
-#include "drivers/recorded/text_file.h"
-#include "drivers/recorded/timestamps.h"
+#include "vcalib/drivers/log.h"
+#include "vcalib/drivers/recorded/image_folder_source.h"
+#include "vcalib/drivers/recorded/intrinsics.h"
+#include "vcalib/drivers/recorded/text_file.h"
+#include "vcalib/drivers/recorded/timestamps.h"
 
 namespace vcalib::recorded {
 namespace fs = std::filesystem;

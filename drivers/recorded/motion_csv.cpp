@@ -1,8 +1,8 @@
 // Vehicle motion from a CSV file (t, speed_m_s, yaw_rate_rad_s) for drives without a CAN log.
-#include "drivers/recorded/motion_csv.h"
+#include "vcalib/drivers/recorded/motion_csv.h"
 
-#include "drivers/recorded/text_file.h"
-#include "drivers/recorded/timestamps.h"
+#include "vcalib/drivers/recorded/text_file.h"
+#include "vcalib/drivers/recorded/timestamps.h"
 
 namespace vcalib::recorded {
 namespace {

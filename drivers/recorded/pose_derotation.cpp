@@ -1,5 +1,5 @@
 // Frame-pair derotation with ground-truth poses (homography K R K^-1, OpenCV warp).
-#include "drivers/recorded/pose_derotation.h"
+#include "vcalib/drivers/recorded/pose_derotation.h"
 
 #include <Eigen/Geometry>
 #include <opencv2/core/eigen.hpp>

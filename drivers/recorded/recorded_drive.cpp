@@ -1,15 +1,15 @@
 // Opens a recorded drive of any supported layout (video, KITTI raw/odometry, image folder).
-#include "drivers/recorded/recorded_drive.h"
+#include "vcalib/drivers/recorded/recorded_drive.h"
 
 #include <cmath>
 #include <filesystem>
 
-#include "drivers/recorded/image_folder_source.h"
-#include "drivers/recorded/intrinsics.h"
-#include "drivers/recorded/kitti_odometry.h"
-#include "drivers/recorded/kitti_raw.h"
-#include "drivers/recorded/motion_csv.h"
-#include "drivers/recorded/video_file_source.h"
+#include "vcalib/drivers/recorded/image_folder_source.h"
+#include "vcalib/drivers/recorded/intrinsics.h"
+#include "vcalib/drivers/recorded/kitti_odometry.h"
+#include "vcalib/drivers/recorded/kitti_raw.h"
+#include "vcalib/drivers/recorded/motion_csv.h"
+#include "vcalib/drivers/recorded/video_file_source.h"
 
 namespace vcalib::recorded {
 namespace fs = std::filesystem;

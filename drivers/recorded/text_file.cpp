@@ -1,5 +1,5 @@
 // Line-oriented text-file helpers for the recorded-drive readers: reading, lines, numeric fields.
-#include "drivers/recorded/text_file.h"
+#include "vcalib/drivers/recorded/text_file.h"
 
 #include <cerrno>
 #include <charconv>

@@ -1,10 +1,10 @@
 // Timestamp files of recorded drives (decimal seconds or KITTI date-time), exact to the ns.
-#include "drivers/recorded/timestamps.h"
+#include "vcalib/drivers/recorded/timestamps.h"
 
 #include <cstdio>
 #include <limits>
 
-#include "drivers/recorded/text_file.h"
+#include "vcalib/drivers/recorded/text_file.h"
 
 namespace vcalib::recorded {
 namespace {

@@ -1,10 +1,10 @@
 // Ground-truth mounting per frame from truth.csv (simulator drives), for checking replay results.
-#include "drivers/recorded/truth_csv.h"
+#include "vcalib/drivers/recorded/truth_csv.h"
 
 #include <array>
 
-#include "drivers/recorded/text_file.h"
-#include "drivers/recorded/timestamps.h"
+#include "vcalib/drivers/recorded/text_file.h"
+#include "vcalib/drivers/recorded/timestamps.h"
 
 namespace vcalib::recorded {
 namespace {

@@ -1,5 +1,5 @@
 // VideoFileSource: a FrameSource over a video file (OpenCV VideoCapture), grey frames.
-#include "drivers/recorded/video_file_source.h"
+#include "vcalib/drivers/recorded/video_file_source.h"
 
 #include <cerrno>
 #include <cmath>
@@ -8,8 +8,8 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
-#include "drivers/log.h"
-#include "drivers/recorded/timestamps.h"
+#include "vcalib/drivers/log.h"
+#include "vcalib/drivers/recorded/timestamps.h"
 
 namespace vcalib::recorded {
 

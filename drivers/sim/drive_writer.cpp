@@ -11,8 +11,8 @@
 #include <opencv2/core/persistence.hpp>
 #include <opencv2/imgcodecs.hpp>
 
-#include "drivers/can/candump_log.h"
 #include "drivers/sim/sim_can.h"
+#include "vcalib/drivers/can/candump_log.h"
 
 namespace vcalib::sim {
 namespace {

@@ -3,9 +3,9 @@
 
 #include <cmath>
 
-#include "drivers/can/dbc.h"
-#include "drivers/can/dbc_codec.h"
-#include "drivers/log.h"
+#include "vcalib/drivers/can/dbc.h"
+#include "vcalib/drivers/can/dbc_codec.h"
+#include "vcalib/drivers/log.h"
 
 namespace vcalib::sim {
 

@@ -4,8 +4,8 @@
 #include <string>
 #include <vector>
 
-#include "drivers/can/can_frame.h"
-#include "estimator/types.h"
+#include "vcalib/drivers/can/can_frame.h"
+#include "vcalib/estimator/types.h"
 
 namespace vcalib::sim {
 

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <thread>
 
-#include "drivers/log.h"
+#include "vcalib/drivers/log.h"
 
 namespace vcalib::sim {
 namespace {

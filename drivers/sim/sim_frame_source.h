@@ -4,8 +4,8 @@
 #include <chrono>
 #include <memory>
 
-#include "drivers/camera/frame_source.h"
 #include "drivers/sim/simulator.h"
+#include "vcalib/drivers/camera/frame_source.h"
 
 namespace vcalib::sim {
 

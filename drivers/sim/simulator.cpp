@@ -12,11 +12,11 @@
 #include <Eigen/Geometry>
 #include <Eigen/LU>
 
-#include "drivers/log.h"
 #include "drivers/sim/motion_profile.h"
 #include "drivers/sim/random.h"
 #include "drivers/sim/road_shape.h"
 #include "drivers/sim/texture.h"
+#include "vcalib/drivers/log.h"
 
 namespace vcalib::sim {
 namespace {

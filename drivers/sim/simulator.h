@@ -8,10 +8,10 @@
 
 #include <Eigen/Core>
 
-#include "drivers/can/can_frame.h"
-#include "estimator/camera_model.h"
-#include "estimator/mounting.h"
-#include "estimator/types.h"
+#include "vcalib/drivers/can/can_frame.h"
+#include "vcalib/estimator/camera_model.h"
+#include "vcalib/estimator/mounting.h"
+#include "vcalib/estimator/types.h"
 
 namespace vcalib::sim {
 

@@ -1,4 +1,5 @@
-# vcalibd demo: simulated front camera and simulated CAN bus (scripts/demo.sh, from the repo root).
+# Demo of vcalibd's runtime on a simulated front camera and CAN bus: `vcalib simulate --config
+# systemd/examples/sim-demo.yaml` (scripts/demo.sh, from the repo root; vcalibd has no simulator).
 # The nominal mounting below is deliberately off the simulator's truth (yaw 0, pitch 5, roll 0,
 # height 1.4 m) so that the demo shows the estimate converging to the truth.
 camera:

@@ -23,13 +23,14 @@ add_test(NAME bindings.PythonExampleDecodesReplayLog
                  ${VCALIB_PYTHON_DIR} ${_work}/replay.lcm ${_work}/replay.json bind)
 set_tests_properties(bindings.PythonExampleDecodesReplayLog PROPERTIES FIXTURES_REQUIRED bindings_replay_log)
 
-# vcalibd on the same drive, publishing to an LCM log file: status_t messages too.
+# vcalibd's runtime (`vcalib simulate`) on the same drive, publishing to an LCM log file:
+# status_t messages too.
 file(READ ${_here}/sim_drive.yaml _drive)
 string(REPLACE "lcm_url: \"memq://\"" "lcm_url: \"file://${_work}/vcalibd.lcm?mode=w\"" _drive "${_drive}")
 file(WRITE ${_work}/vcalibd.yaml "${_drive}")
 add_test(NAME bindings.PythonExampleDecodesVcalibdLog
-         COMMAND sh -c "rm -f \"$2\" && \"$1\" --config \"$3\" && \"$4\" \"$5\" vcalibd \"$6\" \"$7\" \"$2\" bind"
-                 sh $<TARGET_FILE:vcalibd> ${_work}/vcalibd.lcm ${_work}/vcalibd.yaml
+         COMMAND sh -c "rm -f \"$2\" && \"$1\" simulate --quiet --config \"$3\" && \"$4\" \"$5\" vcalibd \"$6\" \"$7\" \"$2\" bind"
+                 sh $<TARGET_FILE:vcalib> ${_work}/vcalibd.lcm ${_work}/vcalibd.yaml
                  ${VCALIB_PYTHON3} ${_here}/check_decode_lcm_log.py ${_example} ${VCALIB_PYTHON_DIR})
 
 set(_tests bindings.PythonTypesNeedOnlyTheStandardLibrary bindings.ReplayWritesLcmLog

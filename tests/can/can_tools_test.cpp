@@ -5,10 +5,10 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "drivers/can/can_tools.h"
-#include "drivers/can/candump_log.h"
 #include "drivers/sim/sim_can.h"
 #include "test_paths.h"
+#include "vcalib/drivers/can/can_tools.h"
+#include "vcalib/drivers/can/candump_log.h"
 
 namespace vcalib {
 namespace {

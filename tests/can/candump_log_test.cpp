@@ -3,8 +3,8 @@
 
 #include <gtest/gtest.h>
 
-#include "drivers/can/candump_log.h"
 #include "test_paths.h"
+#include "vcalib/drivers/can/candump_log.h"
 
 namespace vcalib {
 namespace {

@@ -5,8 +5,8 @@
 
 #include <gtest/gtest.h>
 
-#include "drivers/can/dbc.h"
-#include "drivers/can/dbc_codec.h"
+#include "vcalib/drivers/can/dbc.h"
+#include "vcalib/drivers/can/dbc_codec.h"
 
 namespace vcalib {
 namespace {

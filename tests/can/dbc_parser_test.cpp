@@ -5,9 +5,9 @@
 
 #include <gtest/gtest.h>
 
-#include "drivers/can/dbc.h"
-#include "drivers/can/dbc_codec.h"
 #include "test_paths.h"
+#include "vcalib/drivers/can/dbc.h"
+#include "vcalib/drivers/can/dbc_codec.h"
 
 namespace vcalib {
 namespace {

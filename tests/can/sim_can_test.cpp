@@ -4,9 +4,9 @@
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
-#include "drivers/can/dbc.h"
-#include "drivers/can/vehicle_signals.h"
 #include "drivers/sim/sim_can.h"
+#include "vcalib/drivers/can/dbc.h"
+#include "vcalib/drivers/can/vehicle_signals.h"
 
 namespace vcalib {
 namespace {

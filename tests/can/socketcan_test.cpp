@@ -7,7 +7,7 @@
 
 #include <gtest/gtest.h>
 
-#include "drivers/can/socketcan.h"
+#include "vcalib/drivers/can/socketcan.h"
 
 namespace vcalib {
 namespace {

@@ -3,9 +3,9 @@
 
 #include <gtest/gtest.h>
 
-#include "drivers/can/dbc.h"
-#include "drivers/can/dbc_codec.h"
-#include "drivers/can/vehicle_signals.h"
+#include "vcalib/drivers/can/dbc.h"
+#include "vcalib/drivers/can/dbc_codec.h"
+#include "vcalib/drivers/can/vehicle_signals.h"
 
 namespace vcalib {
 namespace {

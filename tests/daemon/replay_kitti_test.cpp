@@ -13,10 +13,10 @@
 #include "daemon/config.h"
 #include "daemon/replay.h"
 #include "daemon/sim_drive.h"
-#include "drivers/recorded/timestamps.h"
-#include "estimator/mounting.h"
 #include "replay_result.h"
 #include "test_paths.h"
+#include "vcalib/drivers/recorded/timestamps.h"
+#include "vcalib/estimator/mounting.h"
 
 namespace vcalib {
 namespace {

@@ -21,10 +21,10 @@
 
 #include "daemon/config.h"
 #include "daemon/sim_drive.h"
-#include "drivers/recorded/intrinsics.h"
-#include "estimator/mounting.h"
 #include "replay_result.h"
 #include "test_paths.h"
+#include "vcalib/drivers/recorded/intrinsics.h"
+#include "vcalib/estimator/mounting.h"
 #include "vcalib/extrinsics_t.hpp"
 #include "vcalib/extrinsics_v2_t.hpp"
 

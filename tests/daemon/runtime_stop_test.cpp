@@ -13,7 +13,8 @@
 
 #include <gtest/gtest.h>
 
-#include "daemon/state_store.h"
+#include "daemon/sim_drive_source.h"
+#include "vcalib/core/state_store.h"
 
 namespace vcalib {
 namespace {
@@ -51,6 +52,7 @@ void runAndStopWithoutWaiting(const DaemonConfig& config, const std::string& sta
   });
   RuntimeOptions options;
   options.stop_wait_ms = 0;
+  options.simulated_camera = openSimDriveSource;
   const int rc = runDaemon(config, options);
   stopper.join();
   std::_Exit(100 + rc);  // returned instead of ending the process: the test fails

@@ -22,8 +22,9 @@
 
 #include "daemon/config.h"
 #include "daemon/sim_drive.h"
-#include "daemon/state_store.h"
+#include "daemon/sim_drive_source.h"
 #include "test_paths.h"
+#include "vcalib/core/state_store.h"
 #include "vcalib/extrinsics_t.hpp"
 
 namespace vcalib {
@@ -109,6 +110,7 @@ pid_t startDaemon(const std::string& config_path, const std::string& notify_sock
   }
   RuntimeOptions options;
   options.exit_at_once = true;  // as vcalibd runs it: the LCM log and state must be complete
+  options.simulated_camera = openSimDriveSource;
   _exit(runDaemon(config, options));
 }
 

@@ -8,8 +8,8 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "daemon/viz.h"
-#include "estimator/mounting.h"
 #include "test_paths.h"
+#include "vcalib/estimator/mounting.h"
 
 namespace vcalib {
 namespace {

@@ -1,5 +1,5 @@
 // Tests of the reconnection back-off.
-#include "drivers/camera/backoff.h"
+#include "vcalib/drivers/camera/backoff.h"
 
 #include <gtest/gtest.h>
 

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "drivers/camera/v4l2_device.h"
+#include "vcalib/drivers/camera/v4l2_device.h"
 
 namespace vcalib::test {
 

@@ -1,5 +1,5 @@
 // Tests of GPIO line configuration, the error path without a chip, and the trigger schedule.
-#include "drivers/output/gpio_lines.h"
+#include "vcalib/drivers/output/gpio_lines.h"
 
 #include <cerrno>
 

@@ -1,5 +1,5 @@
 // Tests of the Calibration/health -> vcalib.extrinsics_t/status_t conversions.
-#include "drivers/output/lcm_messages.h"
+#include "vcalib/drivers/output/lcm_messages.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,7 +7,7 @@
 
 #include <gtest/gtest.h>
 
-#include "estimator/mounting.h"
+#include "vcalib/estimator/mounting.h"
 
 namespace vcalib {
 namespace {

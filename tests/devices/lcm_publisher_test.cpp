@@ -1,5 +1,5 @@
 // Tests of LcmPublisher over LCM's in-process (memq://) and log-file (file://) providers.
-#include "drivers/output/lcm_publisher.h"
+#include "vcalib/drivers/output/lcm_publisher.h"
 
 #include <cerrno>
 #include <string>
@@ -8,8 +8,8 @@
 #include <gtest/gtest.h>
 #include <lcm/lcm-cpp.hpp>
 
-#include "drivers/output/lcm_messages.h"
 #include "test_paths.h"
+#include "vcalib/drivers/output/lcm_messages.h"
 
 namespace vcalib {
 namespace {

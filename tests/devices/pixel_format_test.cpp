@@ -1,5 +1,5 @@
 // Tests of pixel-format names and the conversions of every capture format to grey.
-#include "drivers/camera/pixel_format.h"
+#include "vcalib/drivers/camera/pixel_format.h"
 
 #include <linux/videodev2.h>
 

@@ -1,5 +1,5 @@
 // Tests of V4L2Camera's logic on a fake device in simulated time: negotiation, frames, faults.
-#include "drivers/camera/v4l2_camera.h"
+#include "vcalib/drivers/camera/v4l2_camera.h"
 
 #include <cerrno>
 #include <memory>

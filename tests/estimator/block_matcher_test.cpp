@@ -5,8 +5,8 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
-#include "estimator/block_matcher.h"
-#include "estimator/translation.h"
+#include "vcalib/estimator/block_matcher.h"
+#include "vcalib/estimator/translation.h"
 
 namespace vcalib {
 namespace {

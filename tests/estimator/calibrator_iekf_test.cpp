@@ -4,8 +4,8 @@
 
 #include <gtest/gtest.h>
 
-#include "estimator/calibrator_core.h"
 #include "estimator/measurement_stream.h"
+#include "vcalib/estimator/calibrator_core.h"
 
 namespace vcalib {
 namespace {

@@ -1,7 +1,7 @@
 // Tests of the calibrator state machine (CalibratorCore) on synthetic measurement streams.
-#include "estimator/calibrator_core.h"
 #include "estimator/measurement_stream.h"
-#include "estimator/opencv_baseline.h"
+#include "vcalib/estimator/calibrator_core.h"
+#include "vcalib/estimator/opencv_baseline.h"
 
 #include <cmath>
 

@@ -1,6 +1,6 @@
 // IekfFilter on exact and noisy synthetic feature-level pairs: convergence, honest 95% bounds,
 // robustness to outlier pairs and features, bad input, and restore.
-#include "estimator/iekf_filter.h"
+#include "vcalib/estimator/iekf_filter.h"
 
 #include <cmath>
 #include <random>
@@ -9,8 +9,8 @@
 #include <gtest/gtest.h>
 #include <Eigen/Geometry>
 
-#include "estimator/calibrator_core.h"
-#include "estimator/mounting.h"
+#include "vcalib/estimator/calibrator_core.h"
+#include "vcalib/estimator/mounting.h"
 
 namespace vcalib {
 namespace {

@@ -1,5 +1,5 @@
 // Tests of the lever-arm fit on synthetic streams of curve and straight frame pairs.
-#include "estimator/lever_arm.h"
+#include "vcalib/estimator/lever_arm.h"
 
 #include <cmath>
 #include <random>

@@ -8,7 +8,7 @@
 
 #include <Eigen/Geometry>
 
-#include "estimator/pair_measurer.h"
+#include "vcalib/estimator/pair_measurer.h"
 
 namespace vcalib {
 

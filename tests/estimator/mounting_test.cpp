@@ -1,5 +1,5 @@
 // Tests of the mounting-angle convention against the worked examples of docs/conventions.md.
-#include "estimator/mounting.h"
+#include "vcalib/estimator/mounting.h"
 
 #include <gtest/gtest.h>
 

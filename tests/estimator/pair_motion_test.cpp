@@ -1,5 +1,5 @@
 // Exact-math tests of the rotation-aware pair motion and the road homography of a rotated pair.
-#include "estimator/pair_motion.h"
+#include "vcalib/estimator/pair_motion.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,8 +7,8 @@
 
 #include <gtest/gtest.h>
 
-#include "estimator/road_rotation.h"
 #include "estimator/synthetic_scene.h"
+#include "vcalib/estimator/road_rotation.h"
 
 namespace vcalib {
 namespace {

@@ -1,5 +1,5 @@
 // Tests of the virtual camera (epipolar lines become rows for every mounting) and its maps.
-#include "estimator/rectification.h"
+#include "vcalib/estimator/rectification.h"
 
 #include <cmath>
 

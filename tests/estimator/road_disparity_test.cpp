@@ -1,5 +1,5 @@
 // Tests of road features and 1-D SSD disparities on synthetic rectified pairs (known shift).
-#include "estimator/road_disparity.h"
+#include "vcalib/estimator/road_disparity.h"
 
 #include <cmath>
 #include <random>

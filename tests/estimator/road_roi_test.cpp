@@ -1,11 +1,11 @@
 // Tests of the road ROI derivation (near limit from visibility, far from the resolution ratio).
-#include "estimator/road_roi.h"
+#include "vcalib/estimator/road_roi.h"
 
 #include <cmath>
 
 #include <gtest/gtest.h>
 
-#include "estimator/mounting.h"
+#include "vcalib/estimator/mounting.h"
 
 namespace vcalib {
 namespace {

@@ -1,5 +1,5 @@
 // Exact-math tests of the road-rotation stage (eq. 26-40) and height (eq. 32).
-#include "estimator/road_rotation.h"
+#include "vcalib/estimator/road_rotation.h"
 
 #include <cmath>
 

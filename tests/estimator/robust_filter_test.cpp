@@ -1,5 +1,5 @@
 // Tests of the windowed recursive filter (Miksch et al. 2010 Sec. IV) on synthetic streams.
-#include "estimator/robust_filter.h"
+#include "vcalib/estimator/robust_filter.h"
 
 #include <cmath>
 #include <random>

@@ -8,7 +8,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
-#include "estimator/mounting.h"
+#include "vcalib/estimator/mounting.h"
 
 namespace vcalib::test {
 

@@ -1,5 +1,5 @@
 // Tests of the camera-to-CAN time offset estimator on synthetic yaw-rate signals.
-#include "estimator/time_offset.h"
+#include "vcalib/estimator/time_offset.h"
 
 #include <cmath>
 #include <random>

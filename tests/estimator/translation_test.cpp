@@ -1,5 +1,5 @@
 // Exact-math tests of the pure-translation stage (t_c, eq. 15) on synthetic correspondences.
-#include "estimator/translation.h"
+#include "vcalib/estimator/translation.h"
 
 #include <cmath>
 

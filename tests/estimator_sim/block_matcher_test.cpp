@@ -8,10 +8,10 @@
 #include <opencv2/imgproc.hpp>
 
 #include "drivers/sim/simulator.h"
-#include "estimator/block_matcher.h"
-#include "estimator/feature_tracking.h"
-#include "estimator/mounting.h"
-#include "estimator/translation.h"
+#include "vcalib/estimator/block_matcher.h"
+#include "vcalib/estimator/feature_tracking.h"
+#include "vcalib/estimator/mounting.h"
+#include "vcalib/estimator/translation.h"
 
 namespace vcalib {
 namespace {

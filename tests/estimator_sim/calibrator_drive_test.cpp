@@ -2,7 +2,7 @@
 #include <gtest/gtest.h>
 
 #include "drivers/sim/simulator.h"
-#include "estimator/calibrator.h"
+#include "vcalib/estimator/calibrator.h"
 
 namespace vcalib {
 namespace {

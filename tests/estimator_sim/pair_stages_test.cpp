@@ -4,12 +4,12 @@
 #include <gtest/gtest.h>
 
 #include "drivers/sim/simulator.h"
-#include "estimator/feature_tracking.h"
-#include "estimator/mounting.h"
-#include "estimator/pair_measurer.h"
-#include "estimator/rectification.h"
-#include "estimator/road_disparity.h"
-#include "estimator/translation.h"
+#include "vcalib/estimator/feature_tracking.h"
+#include "vcalib/estimator/mounting.h"
+#include "vcalib/estimator/pair_measurer.h"
+#include "vcalib/estimator/rectification.h"
+#include "vcalib/estimator/road_disparity.h"
+#include "vcalib/estimator/translation.h"
 
 namespace vcalib {
 namespace {

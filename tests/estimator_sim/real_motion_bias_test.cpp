@@ -6,10 +6,10 @@
 
 #include <gtest/gtest.h>
 
-#include "estimator/calibrator.h"
-#include "estimator/mounting.h"
-#include "estimator/pair_measurer.h"
 #include "estimator_sim/rendered_drive.h"
+#include "vcalib/estimator/calibrator.h"
+#include "vcalib/estimator/mounting.h"
+#include "vcalib/estimator/pair_measurer.h"
 
 namespace vcalib {
 namespace {

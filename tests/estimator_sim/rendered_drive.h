@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "drivers/sim/simulator.h"
-#include "estimator/types.h"
+#include "vcalib/estimator/types.h"
 
 namespace vcalib::test {
 

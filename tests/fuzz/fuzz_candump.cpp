@@ -4,7 +4,7 @@
 #include <string>
 #include <string_view>
 
-#include "drivers/can/candump_log.h"
+#include "vcalib/drivers/can/candump_log.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   std::string_view text(reinterpret_cast<const char*>(data), size);

@@ -7,9 +7,9 @@
 #include <string_view>
 #include <vector>
 
-#include "drivers/can/can_tools.h"
-#include "drivers/can/dbc.h"
-#include "drivers/can/dbc_codec.h"
+#include "vcalib/drivers/can/can_tools.h"
+#include "vcalib/drivers/can/dbc.h"
+#include "vcalib/drivers/can/dbc_codec.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string_view text(reinterpret_cast<const char*>(data), size);

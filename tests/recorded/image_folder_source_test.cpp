@@ -1,5 +1,5 @@
 // Tests of ImageFolderSource: ordering, timestamps, layouts, and each named error.
-#include "drivers/recorded/image_folder_source.h"
+#include "vcalib/drivers/recorded/image_folder_source.h"
 
 #include <cerrno>
 #include <cstdio>

@@ -1,5 +1,5 @@
 // Tests of the intrinsics readers (OpenCV FileStorage, ROS camera_info) and the OpenCV writer.
-#include "drivers/recorded/intrinsics.h"
+#include "vcalib/drivers/recorded/intrinsics.h"
 
 #include <fstream>
 

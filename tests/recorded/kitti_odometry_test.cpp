@@ -1,5 +1,5 @@
 // Tests of the KITTI odometry reader on the shared sequence and on synthetic files.
-#include "drivers/recorded/kitti_odometry.h"
+#include "vcalib/drivers/recorded/kitti_odometry.h"
 
 #include <cerrno>
 #include <cmath>
@@ -10,8 +10,8 @@
 #include <Eigen/Geometry>
 #include <opencv2/imgcodecs.hpp>
 
-#include "drivers/recorded/image_folder_source.h"
 #include "test_paths.h"
+#include "vcalib/drivers/recorded/image_folder_source.h"
 
 namespace vcalib::recorded {
 namespace {

@@ -1,5 +1,5 @@
 // Tests of the KITTI raw reader on a synthetic drive laid out like the KITTI raw devkit's.
-#include "drivers/recorded/kitti_raw.h"
+#include "vcalib/drivers/recorded/kitti_raw.h"
 
 #include <cerrno>
 #include <filesystem>

@@ -1,5 +1,5 @@
 // Tests of the motion CSV reader: columns by name, exact times, and each named error.
-#include "drivers/recorded/motion_csv.h"
+#include "vcalib/drivers/recorded/motion_csv.h"
 
 #include <fstream>
 

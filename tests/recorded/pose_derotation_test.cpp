@@ -1,5 +1,5 @@
 // Tests of pose derotation, and of the per-pair estimator on real KITTI frames against the poses.
-#include "drivers/recorded/pose_derotation.h"
+#include "vcalib/drivers/recorded/pose_derotation.h"
 
 #include <algorithm>
 #include <cmath>
@@ -11,10 +11,10 @@
 #include <opencv2/core/eigen.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "estimator/calibrator.h"
-#include "estimator/mounting.h"
-#include "estimator/pair_measurer.h"
 #include "test_paths.h"
+#include "vcalib/estimator/calibrator.h"
+#include "vcalib/estimator/mounting.h"
+#include "vcalib/estimator/pair_measurer.h"
 
 namespace vcalib::recorded {
 namespace {

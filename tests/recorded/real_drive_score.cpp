@@ -9,7 +9,7 @@
 
 #include "daemon/replay.h"
 #include "daemon/replay_result.h"  // tests/daemon: resultRotation
-#include "estimator/mounting.h"
+#include "vcalib/estimator/mounting.h"
 
 namespace vcalib::test {
 

@@ -1,5 +1,5 @@
 // Tests of openRecordedDrive: layout detection and the parts each layout provides.
-#include "drivers/recorded/recorded_drive.h"
+#include "vcalib/drivers/recorded/recorded_drive.h"
 
 #include <cerrno>
 #include <filesystem>
@@ -8,8 +8,8 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
-#include "drivers/recorded/intrinsics.h"
 #include "test_paths.h"
+#include "vcalib/drivers/recorded/intrinsics.h"
 
 namespace vcalib::recorded {
 namespace {

@@ -4,10 +4,10 @@
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
 
-#include "drivers/recorded/recorded_drive.h"
 #include "drivers/sim/drive_writer.h"
 #include "drivers/sim/simulator.h"
 #include "test_paths.h"
+#include "vcalib/drivers/recorded/recorded_drive.h"
 
 namespace vcalib::recorded {
 namespace {

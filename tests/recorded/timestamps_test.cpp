@@ -1,5 +1,5 @@
 // Tests of the timestamp-file parser: both formats, exactness to the ns, and every error.
-#include "drivers/recorded/timestamps.h"
+#include "vcalib/drivers/recorded/timestamps.h"
 
 #include <fstream>
 

@@ -1,5 +1,5 @@
 // Tests of the truth CSV reader: columns by name and each named error.
-#include "drivers/recorded/truth_csv.h"
+#include "vcalib/drivers/recorded/truth_csv.h"
 
 #include <gtest/gtest.h>
 

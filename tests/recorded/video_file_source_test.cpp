@@ -1,5 +1,5 @@
 // Tests of VideoFileSource on the real highway video and on videos written here.
-#include "drivers/recorded/video_file_source.h"
+#include "vcalib/drivers/recorded/video_file_source.h"
 
 #include <cerrno>
 #include <fstream>

@@ -9,8 +9,8 @@
 #include <opencv2/core/persistence.hpp>
 #include <opencv2/imgcodecs.hpp>
 
-#include "drivers/can/candump_log.h"
 #include "test_paths.h"
+#include "vcalib/drivers/can/candump_log.h"
 
 namespace vcalib::sim {
 namespace {
