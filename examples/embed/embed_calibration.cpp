@@ -6,6 +6,7 @@
 // are the nominal mounting. Prints one line per status change and the final extrinsics.
 #include <cerrno>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
@@ -25,10 +26,11 @@ int fail(const std::string& what) {
   return 1;
 }
 
-void printResult(const vcalib::FrameResult& r, const vcalib::Calibration& c) {
+// t: seconds from the first frame.
+void printResult(const vcalib::FrameResult& r, int64_t t0_ns, const vcalib::Calibration& c) {
   std::printf("t=%.2f s status=%s yaw=%.3f pitch=%.3f roll=%.3f height=%.4f\n",
-              static_cast<double>(r.frame.t_ns) * 1e-9, vcalib::toString(c.status), c.mount.yaw_deg,
-              c.mount.pitch_deg, c.mount.roll_deg, c.height_m.value_or(NAN));
+              static_cast<double>(r.frame.t_ns - t0_ns) * 1e-9, vcalib::toString(c.status),
+              c.mount.yaw_deg, c.mount.pitch_deg, c.mount.roll_deg, c.height_m.value_or(NAN));
 }
 
 }  // namespace
@@ -63,11 +65,12 @@ int main(int argc, char** argv) {
 
   // Vehicle samples and frames in time order; a frame's result comes once its data is in.
   vcalib::CalibrationStatus status = vcalib::CalibrationStatus::kUncalibrated;
+  int64_t t0_ns = -1;
   auto drain = [&] {
     while (const vcalib::FrameResult* r = pipeline.nextResult())
       if (pipeline.calibration().status != status) {
         status = pipeline.calibration().status;
-        printResult(*r, pipeline.calibration());
+        printResult(*r, t0_ns, pipeline.calibration());
       }
   };
   size_t next = 0;
@@ -79,6 +82,7 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "embed_calibration: %s (dropped)\n", frames.lastError().c_str());
       continue;
     }
+    if (t0_ns < 0) t0_ns = frame.t_ns;
     for (; next < samples.size() && samples[next].t_ns <= frame.t_ns; ++next)
       pipeline.addVehicleSample(samples[next]);
     pipeline.addFrame(frame);
