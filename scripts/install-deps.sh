@@ -26,9 +26,19 @@ BUILD_PKGS=(
 )
 # Only for the hardware-in-the-loop VM test (tests/hil/).
 HIL_PKGS=(qemu-system-x86 busybox-static cpio kmod v4l-utils xz-utils python3 make gcc bc udev)
+# Only for the arm64 cross build (scripts/arm64.sh): the cross compiler, qemu-user to run the
+# arm64 test binaries, mmdebstrap to make the Debian 12 arm64 sysroot, lintian for the .deb.
+ARM64_PKGS=(gcc-aarch64-linux-gnu g++-aarch64-linux-gnu binutils-aarch64-linux-gnu qemu-user-static
+            mmdebstrap dpkg-dev lintian)
 
 want=("${BUILD_PKGS[@]}")
-if [ "${1:-}" = "--with-hil" ]; then want+=("${HIL_PKGS[@]}"); fi
+for opt in "$@"; do
+  case "$opt" in
+    --with-hil) want+=("${HIL_PKGS[@]}") ;;
+    --with-arm64) want+=("${ARM64_PKGS[@]}") ;;
+    *) echo "install-deps.sh: unknown option $opt (known: --with-hil, --with-arm64)" >&2; exit 2 ;;
+  esac
+done
 
 missing=()
 for p in "${want[@]}"; do

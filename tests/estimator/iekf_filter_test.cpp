@@ -68,11 +68,14 @@ struct SyntheticDrive {
     std::uniform_real_distribution<double> uv(-0.6, 0.6), depth(4.0, 40.0);
     for (int i = 0; i < 150; ++i) {
       const double z = depth(rng);
-      const Eigen::Vector3d X(uv(rng) * z, uv(rng) * z - 2.0, z);
+      const double y = uv(rng);  // x86-64's draw order (synthetic_scene.h)
+      const double x = uv(rng);
+      const Eigen::Vector3d X(x * z, y * z - 2.0, z);
       const Eigen::Vector3d X1 = X - distance_m * f;
       if (X1.z() < 1.0) continue;
-      pf->track_prev.push_back(X.head<2>() / X.z() + sm * Eigen::Vector2d(g(rng), g(rng)));
-      pf->track_cur.push_back(X1.head<2>() / X1.z() + sm * Eigen::Vector2d(g(rng), g(rng)));
+      const double ey0 = g(rng), ex0 = g(rng), ey1 = g(rng), ex1 = g(rng);
+      pf->track_prev.push_back(X.head<2>() / X.z() + sm * Eigen::Vector2d(ex0, ey0));
+      pf->track_cur.push_back(X1.head<2>() / X1.z() + sm * Eigen::Vector2d(ex1, ey1));
     }
     // Virtual camera: x along the nominal forward axis, looking down at the road.
     const Eigen::Matrix3d Rn = rotationFromMounting(nominal);
@@ -95,8 +98,9 @@ struct SyntheticDrive {
     }
     IekfPair p;
     p.t_ns = t_ns;
+    const double wz = g(rng), wy = g(rng), wx = g(rng);  // x86-64's draw order (synthetic_scene.h)
     p.psi = rotationCorrection(R_nominal(), R, nominal.yaw_deg) +
-            0.05 * kDeg * Eigen::Vector3d(g(rng), g(rng), g(rng));
+            0.05 * kDeg * Eigen::Vector3d(wx, wy, wz);
     p.height_m = h * (1.0 + 0.005 * g(rng));
     p.features = pf;
     return p;

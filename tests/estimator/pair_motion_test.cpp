@@ -60,7 +60,9 @@ const Case kCases[] = {{0, 5}, {90, 30}, {-90, 30}, {180, 20}};
 Eigen::Vector3d randomRotation(std::mt19937_64& rng) {
   std::normal_distribution<double> g(0, 1);
   std::uniform_real_distribution<double> mag(0.05, 0.3);
-  return Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized() * mag(rng) * kDeg;
+  const double m = mag(rng);  // x86-64's draw order (synthetic_scene.h)
+  const double z = g(rng), y = g(rng), x = g(rng);
+  return Eigen::Vector3d(x, y, z).normalized() * m * kDeg;
 }
 
 RotatedPair scene(std::mt19937_64& rng, const test::SyntheticMount& mnt, const Eigen::Vector3d& w) {
@@ -128,9 +130,11 @@ TEST(PairMotion, NoisyTracksWithOutliers) {
     RotatedPair s = scene(rng, mnt, w);
     std::vector<bool> bad(s.m_cur.size(), false);
     for (size_t i = 0; i < s.m_cur.size(); ++i) {
-      s.m_cur[i] += Eigen::Vector2d(noise(rng), noise(rng));
+      const double ny = noise(rng), nx = noise(rng);  // x86-64's draw order (synthetic_scene.h)
+      s.m_cur[i] += Eigen::Vector2d(nx, ny);
       if (i % 4 == 0) {
-        s.m_cur[i] += Eigen::Vector2d(jump(rng) + 0.02, jump(rng) - 0.02);
+        const double jy = jump(rng), jx = jump(rng);
+        s.m_cur[i] += Eigen::Vector2d(jx + 0.02, jy - 0.02);
         bad[i] = true;
       }
     }

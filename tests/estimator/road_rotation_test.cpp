@@ -85,7 +85,10 @@ TEST(RoadRotation, ErrorGrowsWithPixelNoise) {
     o.max_row_error_px = 15 * sigmas[k] + 0.5;
     for (int trial = 0; trial < 20; ++trial) {
       RoadScene s = roadScene(rng, kBases[trial % 4], 150);
-      for (auto& r : s.ray1) r += Eigen::Vector3d(noise(rng), noise(rng), 0);
+      for (auto& r : s.ray1) {
+        const double ny = noise(rng), nx = noise(rng);  // x86-64's draw order (synthetic_scene.h)
+        r += Eigen::Vector3d(nx, ny, 0);
+      }
       const RoadRotationResult r =
           estimateRoadRotation(-s.mnt.R_VtoC.col(0), s.z_hint, s.ray0, s.ray1, kFocal, o);
       ASSERT_TRUE(r.ok) << r.rejection;
@@ -159,7 +162,8 @@ TEST(RoadRotation, FeaturesAboveTheHorizonAreRejected) {
   std::uniform_real_distribution<double> uv(-0.7, 0.7);
   std::vector<Eigen::Vector3d> P;
   while (P.size() < 60) {
-    const Eigen::Vector3d ray(uv(rng), uv(rng), 1.0);
+    const double v = uv(rng), u = uv(rng);  // x86-64's draw order (synthetic_scene.h)
+    const Eigen::Vector3d ray(u, v, 1.0);
     if (r3.dot(ray) > 0.05) P.push_back(ray * (3.0 / r3.dot(ray)));  // ceiling 3 m up
   }
   const test::SyntheticPairs p = test::moveAndProject(P, mnt.R_VtoC, kDs);

@@ -56,7 +56,11 @@ inline std::vector<Eigen::Vector3d> randomRoadPoints(std::mt19937_64& rng,
   std::vector<Eigen::Vector3d> P;
   const Eigen::Vector3d r3 = mnt.R_VtoC.col(2);
   for (int tries = 0; tries < 200 * n && static_cast<int>(P.size()) < n; ++tries) {
-    const Eigen::Vector3d ray(uv(rng), uv(rng), 1.0);
+    // One draw per statement: the order of a call's arguments is unspecified (GCC draws the last
+    // one first on x86-64, the first one first on arm64); this is the x86-64 order.
+    const double v = uv(rng);
+    const double u = uv(rng);
+    const Eigen::Vector3d ray(u, v, 1.0);
     const double up = r3.dot(ray);
     if (!(up < -1e-3)) continue;
     const Eigen::Vector3d M = ray * (-mnt.height_m / up);
@@ -73,7 +77,9 @@ inline std::vector<Eigen::Vector3d> randomScenePoints(std::mt19937_64& rng, int 
   std::vector<Eigen::Vector3d> P;
   for (int i = 0; i < n; ++i) {
     const double d = z(rng);
-    P.emplace_back(uv(rng) * d, uv(rng) * d, d);
+    const double y = uv(rng);  // one draw per statement, in x86-64's order (randomRoadPoints)
+    const double x = uv(rng);
+    P.emplace_back(x * d, y * d, d);
   }
   return P;
 }

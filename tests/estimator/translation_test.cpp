@@ -32,7 +32,9 @@ std::vector<bool> addMismatches(std::mt19937_64& rng, test::SyntheticPairs* s) {
   std::uniform_real_distribution<double> jump(-0.05, 0.05);
   std::vector<bool> bad(s->m_cur.size(), false);
   for (size_t i = 0; i < s->m_cur.size(); i += 3) {
-    s->m_cur[i] += Eigen::Vector2d(jump(rng) + 0.02, jump(rng) - 0.02);
+    const double dy = jump(rng);  // one draw per statement, in x86-64's order (synthetic_scene.h)
+    const double dx = jump(rng);
+    s->m_cur[i] += Eigen::Vector2d(dx + 0.02, dy - 0.02);
     bad[i] = true;
   }
   return bad;
@@ -125,7 +127,10 @@ TEST(Translation, ErrorGrowsWithPixelNoise) {
       const test::SyntheticMount mnt =
           test::randomMount(rng, kBases[trial % 4].yaw, kBases[trial % 4].pitch);
       test::SyntheticPairs s = scene(rng, mnt);
-      for (auto& m : s.m_cur) m += Eigen::Vector2d(noise(rng), noise(rng));
+      for (auto& m : s.m_cur) {
+        const double ny = noise(rng), nx = noise(rng);  // x86-64's draw order (synthetic_scene.h)
+        m += Eigen::Vector2d(nx, ny);
+      }
       const TranslationResult r =
           estimateTranslation(s.m_prev, s.m_cur, kFocal, -mnt.R_VtoC.col(0), o);
       ASSERT_TRUE(r.ok) << r.rejection;
