@@ -18,7 +18,7 @@ for f in include/vcalib/core/pipeline.h include/vcalib/estimator/calibrator.h \
   [ -e "$prefix/$f" ] || { echo "FAIL: the install has no $f"; exit 1; }
 done
 # The simulator is not part of the SDK.
-if find "$prefix/include" -path '*sim*' | grep -q .; then echo "FAIL: simulator headers installed"; exit 1; fi
+if find "$prefix/include" -path '*/sim/*' -o -name 'sim_*' | grep -q .; then echo "FAIL: simulator headers installed"; exit 1; fi
 
 # 1. CMake package: find_package(vcalib) from the prefix, nothing of the source or build tree.
 cmake -S "$src/examples/embed" -B "$work/embed" -G Ninja -DCMAKE_BUILD_TYPE=Release \
