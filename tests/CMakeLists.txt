@@ -76,6 +76,14 @@ add_test(NAME daemon.VcalibdHasNoSimulator
                  ${CMAKE_CURRENT_BINARY_DIR}/vcalibd_sim.err)
 set_tests_properties(daemon.VcalibdHasNoSimulator PROPERTIES LABELS daemon)
 
+# vcalib simulate runs only a sim: camera: a v4l2: configuration is exit 78 naming camera.source.
+add_test(NAME daemon.SimulateRefusesARealCamera
+         COMMAND sh -c "\"$1\" simulate --config \"$2\" 2> \"$3\"; rc=$?; cat \"$3\"; \
+                        [ $rc -eq 78 ] && grep -q 'front-camera.yaml: camera.source: not sim:' \"$3\""
+                 sh $<TARGET_FILE:vcalib> ${PROJECT_SOURCE_DIR}/systemd/examples/front-camera.yaml
+                 ${CMAKE_CURRENT_BINARY_DIR}/simulate_real.err)
+set_tests_properties(daemon.SimulateRefusesARealCamera PROPERTIES LABELS daemon)
+
 # The SDK as an integrator uses it (docs/embedding.md): install into a temporary prefix, build
 # examples/embed against it (CMake package and pkg-config), run it on a simulated recording. Not
 # in a sanitizer build: its installed libraries need the sanitizer runtime loaded first.
