@@ -97,8 +97,13 @@ if [ -n "$jar_link" ]; then
   grep -qF " ./$jar_link" "$tmp/deb.txt" || fail "$deb does not contain the link /$jar_link"
 fi
 dpkg-deb -I "$deb"
-for s in postinst prerm postrm; do
-  dpkg-deb -I "$deb" "$s" >/dev/null 2>&1 || fail "$deb has no $s script"
+for s in preinst postinst prerm postrm; do
+  dpkg-deb -I "$deb" "$s" > "$tmp/$s" 2>/dev/null || fail "$deb has no $s script"
+  sh -n "$tmp/$s" || fail "$deb: $s is not valid sh"
+done
+# The preinst creates the users and groups before the udev rule lands (systemd/deb/preinst.in).
+grep -v '^#' "$here/systemd/vcalib.sysusers.conf" | while IFS= read -r line; do
+  [ -z "$line" ] || grep -qxF "$line" "$tmp/preinst" || fail "$deb: the preinst lacks sysusers line '$line'"
 done
 # lintian: no error in any package (the warnings left, and why: docs/operations.md, "Packages").
 echo "== lintian"

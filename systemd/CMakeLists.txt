@@ -41,8 +41,16 @@ set(CPACK_DEBIAN_DAEMON_PACKAGE_SECTION misc)
 set(CPACK_DEBIAN_DAEMON_PACKAGE_RECOMMENDS "systemd, can-utils")
 # The Python types and example need python3; the jar needs lcm.jar and a JRE (lcm-spy).
 set(CPACK_DEBIAN_DAEMON_PACKAGE_SUGGESTS "python3, liblcm-java, default-jre")
-set(CPACK_DEBIAN_DAEMON_PACKAGE_CONTROL_EXTRA ${CMAKE_CURRENT_SOURCE_DIR}/deb/postinst
-    ${CMAKE_CURRENT_SOURCE_DIR}/deb/prerm ${CMAKE_CURRENT_SOURCE_DIR}/deb/postrm)
+# The preinst carries vcalib.sysusers.conf: the users and groups exist before the udev rule lands.
+file(READ vcalib.sysusers.conf VCALIB_SYSUSERS)
+string(STRIP "${VCALIB_SYSUSERS}" VCALIB_SYSUSERS)
+set(VCALIB_SYSUSERS_PATH /usr/lib/sysusers.d/vcalib.conf)
+configure_file(deb/preinst.in ${CMAKE_CURRENT_BINARY_DIR}/deb/preinst @ONLY
+               FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE
+                                WORLD_READ WORLD_EXECUTE)
+set(CPACK_DEBIAN_DAEMON_PACKAGE_CONTROL_EXTRA ${CMAKE_CURRENT_BINARY_DIR}/deb/preinst
+    ${CMAKE_CURRENT_SOURCE_DIR}/deb/postinst ${CMAKE_CURRENT_SOURCE_DIR}/deb/prerm
+    ${CMAKE_CURRENT_SOURCE_DIR}/deb/postrm)
 set(CPACK_COMPONENT_DAEMON_DESCRIPTION "vcalibd, the vcalib tool and the systemd unit")
 # libvcalib0: the SDK's shared libraries (docs/embedding.md); shlibs file and ldconfig trigger.
 set(CPACK_DEBIAN_LIBS_PACKAGE_NAME libvcalib${VCALIB_SOVERSION})

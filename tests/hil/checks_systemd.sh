@@ -29,14 +29,12 @@ check_sd_ready() {
   # install: re-trigger the ones that came before it (when dpkg ran slower than gpio-sim's set-up).
   udevadm control --reload && udevadm trigger --action=change --subsystem-match=gpio \
     --subsystem-match=video4linux && udevadm settle
-  # On a loaded machine the guest's udev can apply the rule after settle returns (seen once: the
-  # chip still root:root, and vcalibd exited 78): wait for it, and say so when it never comes.
-  local chip i
-  chip=/dev/$(cat "$work/gpio_chip")
-  for i in $(seq 60); do [ "$(stat -c %G "$chip")" = gpio ] && break; sleep 0.5; done
+  local chip; chip=/dev/$(cat "$work/gpio_chip")
   ls -l "$cap" "$chip"
-  [ "$(stat -c %G "$chip")" = gpio ] ||
-    { echo "$chip: group $(stat -c %G "$chip"), not gpio, 30 s after the udev re-trigger (60-vcalib-gpio.rules)"; return 1; }
+  # udev resolves GROUP= when it parses the rules file; a group made after that is never seen
+  # (its log says "Unknown group"), which the preinst prevents.
+  [ "$(stat -c %G "$chip")" = gpio ] || { echo "$chip: group $(stat -c %G "$chip"), not gpio (60-vcalib-gpio.rules)"
+    journalctl -b --no-pager -u systemd-udevd | grep -i 'gpio' | tail -n 5; return 1; }
   write_config /etc/vcalib/hil.yaml "save_interval_s: 5" || return 1  # the directory: $STATE_DIRECTORY
   # The unit has PrivateTmp=yes: a work share under /tmp (a CI clone there) is not visible to the
   # daemon, so the files the configuration names go where an installation keeps them.

@@ -63,8 +63,12 @@ gpio_value() {  # gpio_value OFFSET: the value the simulator sees on that line
 echo "guest: kernel $(uname -r), $(nproc) cpus, PID 1 $(cat /proc/1/comm), up $(cut -d' ' -f1 /proc/uptime) s"
 # Under systemd, the package for checks_systemd.sh goes in while the devices are set up (dpkg -i
 # takes ~15 s under TCG); the vcalibd checks wait for it, so that it does not load their VM.
+# dpkg -i in its two steps, with udev made to read its rules between them: udev parses a rules
+# file when it lands (at its next event), so the package's 60-vcalib-gpio.rules must work when
+# parsed before the postinst runs; the groups it names come from the preinst.
 if [ "${VCALIB_PID1:-}" = systemd ] && { [ -z "$VCALIB_CHECKS" ] || grep -q systemd_ <<<"$VCALIB_CHECKS"; }; then
-  (s0=$SECONDS; DEBIAN_FRONTEND=noninteractive dpkg -i "$work/vcalib.deb"; rc=$?
+  (s0=$SECONDS; export DEBIAN_FRONTEND=noninteractive
+   dpkg --unpack "$work/vcalib.deb" && udevadm control --reload && dpkg --configure vcalib; rc=$?
    echo "dpkg -i: exit $rc after $((SECONDS - s0)) s"; exit "$rc") > "$work/dpkg.log" 2>&1 &
   dpkg_pid=$!
 fi

@@ -56,7 +56,7 @@ if [ "$pid1" = systemd ]; then
   # basic.target and the test service, which runs guest.sh, writes $work/rc and powers off.
   # Masked: the generators and units that cost boot time under TCG (every file is a 9p round trip)
   # and that the test does not need: timers, dbus, coldplug (the test's devices come later, udevd
-  # sees them), module loading (guest.sh does it), sysusers (the postinst runs it), API mounts
+  # sees them), module loading (guest.sh does it), sysusers (the package's preinst runs it), API mounts
   # nothing here uses, the host's enabled extras. Kept: journald, udevd, tmpfiles.
   sd="$work/etc-systemd"
   mkdir -p "$sd/system" "$sd/system-generators"
