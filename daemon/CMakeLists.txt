@@ -2,8 +2,8 @@
 # the simulated drive) and the executables vcalibd and vcalib.
 vcalib_sources(_srcs ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 list(FILTER _srcs EXCLUDE REGEX ".*_main\\.cpp$")
-set(_tool_srcs ${CMAKE_CURRENT_SOURCE_DIR}/replay.cpp ${CMAKE_CURRENT_SOURCE_DIR}/sim_drive.cpp
-               ${CMAKE_CURRENT_SOURCE_DIR}/sim_drive_source.cpp)
+set(_tool_srcs ${CMAKE_CURRENT_SOURCE_DIR}/replay.cpp ${CMAKE_CURRENT_SOURCE_DIR}/replay_inputs.cpp
+               ${CMAKE_CURRENT_SOURCE_DIR}/sim_drive.cpp ${CMAKE_CURRENT_SOURCE_DIR}/sim_drive_source.cpp)
 list(REMOVE_ITEM _srcs ${_tool_srcs})
 add_library(vcalib_daemon STATIC ${_srcs})
 target_include_directories(vcalib_daemon PUBLIC ${PROJECT_SOURCE_DIR})
