@@ -142,5 +142,10 @@ if [ ! -f "$work/rc" ]; then
   echo "hil: FAIL: the guest ran but reported no result (see $work/console.log)"; exit 1
 fi
 rc=$(cat "$work/rc")
+# A guest that passed but did not power off (a unit that does not stop, e.g. vcalibd ignoring
+# SIGTERM at shutdown) fails too.
+if [ "$rc" = 0 ] && [ "$qrc" -eq 124 ]; then
+  echo "hil: FAIL: the checks passed but the guest did not power off within ${VCALIB_HIL_TIMEOUT:-900} s"; exit 1
+fi
 if [ "$rc" = 0 ]; then echo "hil: PASS"; else echo "hil: FAIL: guest exit $rc"; fi
 exit "$rc"
