@@ -613,63 +613,71 @@ CalibratorState CalibratorCore::state() const {
   return s;
 }
 
-bool CalibratorCore::restore(const CalibratorState& s, std::string* why) {
-  if (use_iekf_) return restoreIekf(s, why);
-  if (s.version != 1 || s.filter != "paper003")
-    return fail(why, "state version " + std::to_string(s.version) + " (filter " + s.filter +
-                         ") is not the paper003 filter's (version 1)");
+bool CalibratorCore::checkState(const CalibratorState& s, Phase* phase, std::string* why) const {
   const int status = static_cast<int>(s.status);
   if (status < static_cast<int>(CalibrationStatus::kUncalibrated) ||
       status > static_cast<int>(CalibrationStatus::kInvalid))
     return fail(why, "state status " + std::to_string(status) + " is unknown");
   if (s.measurements < 0) return fail(why, "state measurements is negative");
-
-  RobustFilter rotation(3, rotationFilterOptions(options_));
-  RobustFilter height(1, heightFilterOptions(options_, nominal_.height_m));
-  Phase phase = Phase::kUncalibrated;
+  *phase = Phase::kUncalibrated;
   if (s.measurements == 0) {
     if (s.status != CalibrationStatus::kUncalibrated && s.status != CalibrationStatus::kCalibrating)
       return fail(why, std::string("state status ") + toString(s.status) +
                            " with no accepted measurements");
-  } else {
-    if (!s.rotvec_est.allFinite() || !s.spread_deg.allFinite())
-      return fail(why, "state rotation is not finite");
-    if (s.rotvec_est.norm() / kDeg > 2.0 * options_.max_rotation_from_nominal_deg)
-      return fail(why, "state rotation is " + std::to_string(s.rotvec_est.norm() / kDeg) +
-                           " deg from the nominal mounting (implausible)");
+    return true;
+  }
+  if (!s.rotvec_est.allFinite()) return fail(why, "state rotation is not finite");
+  if (s.rotvec_est.norm() / kDeg > 2.0 * options_.max_rotation_from_nominal_deg)
+    return fail(why, "state rotation is " + std::to_string(s.rotvec_est.norm() / kDeg) +
+                         " deg from the nominal mounting (implausible)");
+  if (s.height_known) {
+    const double err = std::abs(s.height_est_m - nominal_.height_m) / nominal_.height_m;
+    if (!(std::isfinite(s.height_est_m) && s.height_est_m > 0.0 &&
+          err <= 2.0 * options_.max_height_error_frac))
+      return fail(why, "state height " + std::to_string(s.height_est_m) +
+                           " m is implausible for the nominal " +
+                           std::to_string(nominal_.height_m) + " m");
+  }
+  switch (s.status) {
+    case CalibrationStatus::kUncalibrated:
+    case CalibrationStatus::kCalibrating:
+      *phase = Phase::kCalibrating;
+      break;
+    case CalibrationStatus::kCalibrated:
+      *phase = Phase::kCalibrated;
+      break;
+    case CalibrationStatus::kRecalibrating:
+      *phase = Phase::kRecalibrating;
+      break;
+    case CalibrationStatus::kInvalid:
+      *phase =
+          s.measurements >= options_.min_measurements ? Phase::kCalibrated : Phase::kCalibrating;
+      break;
+  }
+  return true;
+}
+
+bool CalibratorCore::restore(const CalibratorState& s, std::string* why) {
+  if (use_iekf_) return restoreIekf(s, why);
+  if (s.version != 1 || s.filter != "paper003")
+    return fail(why, "state version " + std::to_string(s.version) + " (filter " + s.filter +
+                         ") is not the paper003 filter's (version 1)");
+  Phase phase;
+  if (!checkState(s, &phase, why)) return false;
+  RobustFilter rotation(3, rotationFilterOptions(options_));
+  RobustFilter height(1, heightFilterOptions(options_, nominal_.height_m));
+  if (s.measurements > 0) {
+    if (!s.spread_deg.allFinite()) return fail(why, "state spread is not finite");
     const Eigen::Vector3d spread_psi =
         Eigen::Vector3d(s.spread_deg(2), s.spread_deg(1), s.spread_deg(0)) * kDeg;
     std::string inner;
     if (!rotation.restore(s.rotvec_est, s.rotvec_window, spread_psi, s.measurements, &inner))
       return fail(why, "state rotation filter: " + inner);
-    if (s.height_known) {
-      const double err = std::abs(s.height_est_m - nominal_.height_m) / nominal_.height_m;
-      if (!(std::isfinite(s.height_est_m) && s.height_est_m > 0.0 &&
-            err <= 2.0 * options_.max_height_error_frac))
-        return fail(why, "state height " + std::to_string(s.height_est_m) +
-                             " m is implausible for the nominal " +
-                             std::to_string(nominal_.height_m) + " m");
-      if (!height.restore(Eigen::VectorXd::Constant(1, s.height_est_m),
-                          Eigen::VectorXd::Constant(1, s.height_window_m),
-                          Eigen::VectorXd::Constant(1, s.height_spread_m), s.measurements, &inner))
-        return fail(why, "state height filter: " + inner);
-    }
-    switch (s.status) {
-      case CalibrationStatus::kUncalibrated:
-      case CalibrationStatus::kCalibrating:
-        phase = Phase::kCalibrating;
-        break;
-      case CalibrationStatus::kCalibrated:
-        phase = Phase::kCalibrated;
-        break;
-      case CalibrationStatus::kRecalibrating:
-        phase = Phase::kRecalibrating;
-        break;
-      case CalibrationStatus::kInvalid:
-        phase =
-            s.measurements >= options_.min_measurements ? Phase::kCalibrated : Phase::kCalibrating;
-        break;
-    }
+    if (s.height_known &&
+        !height.restore(Eigen::VectorXd::Constant(1, s.height_est_m),
+                        Eigen::VectorXd::Constant(1, s.height_window_m),
+                        Eigen::VectorXd::Constant(1, s.height_spread_m), s.measurements, &inner))
+      return fail(why, "state height filter: " + inner);
   }
   rotation_filter_ = rotation;
   height_filter_ = height;
@@ -689,36 +697,14 @@ bool CalibratorCore::restoreIekf(const CalibratorState& s, std::string* why) {
   if (s.version != 2 || s.filter != "iekf")
     return fail(why, "state version " + std::to_string(s.version) + " was written by the " +
                          s.filter + " filter; the iekf filter reads only its own (version 2)");
-  const int status = static_cast<int>(s.status);
-  if (status < static_cast<int>(CalibrationStatus::kUncalibrated) ||
-      status > static_cast<int>(CalibrationStatus::kInvalid))
-    return fail(why, "state status " + std::to_string(status) + " is unknown");
-  if (s.measurements < 0) return fail(why, "state measurements is negative");
+  Phase phase;
+  if (!checkState(s, &phase, why)) return false;
   IekfFilter filter(options_.iekf, R_nominal_, nominal_.angles.yaw_deg, nominal_.height_m);
-  Phase phase = Phase::kUncalibrated;
-  if (s.measurements > 0) {
-    if (s.rotvec_est.norm() / kDeg > 2.0 * options_.max_rotation_from_nominal_deg)
-      return fail(why, "state rotation is " + std::to_string(s.rotvec_est.norm() / kDeg) +
-                           " deg from the nominal mounting (implausible)");
-    const double h = s.height_known ? s.height_est_m : nominal_.height_m;
-    if (!(std::isfinite(h) && std::abs(h - nominal_.height_m) <=
-                                  2.0 * options_.max_height_error_frac * nominal_.height_m))
-      return fail(why, "state height " + std::to_string(h) + " m is implausible for the nominal " +
-                           std::to_string(nominal_.height_m) + " m");
-    std::string inner;
-    if (!filter.restore(s.rotvec_est, h, s.covariance, s.height_known, &inner))
-      return fail(why, "state " + inner);
-    phase = s.status == CalibrationStatus::kCalibrated      ? Phase::kCalibrated
-            : s.status == CalibrationStatus::kRecalibrating ? Phase::kRecalibrating
-                                                            : Phase::kCalibrating;
-    if (s.status == CalibrationStatus::kInvalid)
-      phase =
-          s.measurements >= options_.min_measurements ? Phase::kCalibrated : Phase::kCalibrating;
-  } else if (s.status != CalibrationStatus::kUncalibrated &&
-             s.status != CalibrationStatus::kCalibrating) {
-    return fail(
-        why, std::string("state status ") + toString(s.status) + " with no accepted measurements");
-  }
+  std::string inner;
+  if (s.measurements > 0 &&
+      !filter.restore(s.rotvec_est, s.height_known ? s.height_est_m : nominal_.height_m,
+                      s.covariance, s.height_known, &inner))
+    return fail(why, "state " + inner);
   iekf_ = filter;
   iekf_accepted_ = s.measurements;
   accepted_at_reinit_ = 0;

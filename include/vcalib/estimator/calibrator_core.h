@@ -83,6 +83,9 @@ class CalibratorCore {
                   const Eigen::Matrix3d& R_e);
   void detectDriftIekf(const IekfFilter::Result& r);
   bool restoreIekf(const CalibratorState& s, std::string* why);
+  /// The checks of a state that both filters share (status, evidence, a plausible rotation and
+  /// height) and the phase its status resumes; false with *why.
+  bool checkState(const CalibratorState& s, Phase* phase, std::string* why) const;
   void addRecent(const Recent& r);
   void detectDrift(int64_t t_ns);
   void updatePhase();
