@@ -1,5 +1,5 @@
 // Accuracy evaluation: the required simulator scenarios through the vcalib estimator and the
-// OpenCV baseline; prints errors, times to calibrated / recalibrating and milliseconds per pair.
+// OpenCV baseline; prints errors, times to calibrated / recalibrating, 95% coverage, ms per pair.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Cholesky>
 #include <opencv2/core/utility.hpp>
 
 #include "drivers/sim/simulator.h"
@@ -92,11 +93,65 @@ struct Result {
   std::string status;
 };
 
+/// How often the truth lies within the published 95% interval (1.96 sigma) per axis, and the
+/// mean NEES, over the frames from the first "calibrated" on while the status is "calibrated".
+struct Coverage {
+  int64_t frames = 0;
+  Eigen::Vector4i within = Eigen::Vector4i::Zero();  ///< yaw, pitch, roll, height
+  int64_t height_frames = 0;
+  double nees_sum = 0;
+  int64_t nees_frames = 0;
+  int nees_dof = 0;
+
+  void add(const vcalib::Calibration& cal, const vcalib::sim::FrameTruth& truth) {
+    if (cal.status != CalibrationStatus::kCalibrated || !cal.std_deg.allFinite()) return;
+    const vcalib::MountingAngles& t = truth.mount;
+    const Eigen::Vector3d e(std::remainder(cal.mount.yaw_deg - t.yaw_deg, 360.0),
+                            cal.mount.pitch_deg - t.pitch_deg,
+                            std::remainder(cal.mount.roll_deg - t.roll_deg, 360.0));
+    ++frames;
+    for (int k = 0; k < 3; ++k) within(k) += std::abs(e(k)) <= 1.96 * cal.std_deg(k);
+    const bool height = cal.height_m && std::isfinite(cal.height_std_m);
+    Eigen::Vector4d d;
+    d << e, height ? *cal.height_m - truth.height_m : 0.0;
+    if (height) {
+      ++height_frames;
+      within(3) += std::abs(d(3)) <= 1.96 * cal.height_std_m;
+    }
+    const int n = height ? 4 : 3;
+    if (!cal.covariance.topLeftCorner(n, n).allFinite()) return;
+    const Eigen::LDLT<Eigen::MatrixXd> ldlt(cal.covariance.topLeftCorner(n, n));
+    if (ldlt.info() != Eigen::Success) return;
+    const Eigen::VectorXd dn = d.head(n);
+    nees_sum += dn.dot(ldlt.solve(dn));
+    ++nees_frames;
+    nees_dof = n;
+  }
+  void print(const std::string& name) const {
+    if (frames == 0) {
+      std::printf("|   %s coverage: no calibrated frame with an uncertainty\n", name.c_str());
+      return;
+    }
+    auto pct = [](int64_t k, int64_t n) { return n > 0 ? 100.0 * k / n : NAN; };
+    std::printf(
+        "|   %s coverage over %lld calibrated frames: yaw %.1f%% pitch %.1f%% roll %.1f%% height "
+        "%.1f%% within 95%%; NEES mean %.2f (%d dof)\n",
+        name.c_str(), static_cast<long long>(frames), pct(within(0), frames),
+        pct(within(1), frames), pct(within(2), frames), pct(within(3), height_frames),
+        nees_frames > 0 ? nees_sum / nees_frames : NAN, nees_dof);
+  }
+};
+
+/// --trace FILE: per frame, the first estimator's error against the truth and its 1-sigma
+/// (scenario, t_s, status, yaw, pitch, roll error, their sigmas (deg), height error, sigma (m)).
+FILE* g_trace = nullptr;
+
 struct Runner {
   std::unique_ptr<vcalib::PairCalibrator> cal;
   Result r;
   std::vector<double> ms;
   std::optional<double> last_bad_s, last_bad_after_step_s;
+  Coverage coverage;
 };
 
 void report(const char* scenario, const char* estimator, const Result& r) {
@@ -152,19 +207,21 @@ void run(const Case& c, bool with_baseline, const std::vector<std::string>& trac
         o.measurer.rectify.roi_max_range_m = 8.0;
         o.measurer.rectify.roi_max_lateral_m = 4.0;
       }
-      runners.push_back({vcalib::makeCalibrator(c.scenario.camera, nominal, o), {}, {}, {}, {}});
+      runners.push_back(
+          {vcalib::makeCalibrator(c.scenario.camera, nominal, o), {}, {}, {}, {}, {}});
       names.push_back("vcalib" + (trackers.size() > 1 ? "-" + t : std::string()) +
                       (rois.size() > 1 ? "-" + roi : std::string()));
       if (with_translation_only) {  // the pure-translation model (Miksch et al. 2010) beside it
         o.measurer.motion.estimate_rotation = false;
-        runners.push_back({vcalib::makeCalibrator(c.scenario.camera, nominal, o), {}, {}, {}, {}});
+        runners.push_back(
+            {vcalib::makeCalibrator(c.scenario.camera, nominal, o), {}, {}, {}, {}, {}});
         names.push_back(names.back() + "-transl");
       }
     }
   }
   if (with_baseline)
     runners.push_back(
-        {vcalib::makeOpenCvBaseline(c.scenario.camera, nominal, options), {}, {}, {}, {}});
+        {vcalib::makeOpenCvBaseline(c.scenario.camera, nominal, options), {}, {}, {}, {}, {}});
   if (with_baseline) names.push_back("opencv");
   Gate gate;
   gate.max_yaw_rate_rad_s = allow_curves ? 0.1 : c.max_yaw_rate_rad_s;
@@ -191,6 +248,16 @@ void run(const Case& c, bool with_baseline, const std::vector<std::string>& trac
       const bool calibrated = cal.status == CalibrationStatus::kCalibrated;
       if (calibrated && !run.r.t_calibrated_s) run.r.t_calibrated_s = t_s;
       if (!calibrated || err > 0.2) run.last_bad_s = t_s;
+      run.coverage.add(cal, truth);
+      if (g_trace && &run == &runners.front()) {
+        const vcalib::MountingAngles& tm = truth.mount;
+        std::fprintf(
+            g_trace, "%s,%.3f,%s,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.5f,%.5f\n", c.name.c_str(), t_s,
+            vcalib::toString(cal.status), std::remainder(cal.mount.yaw_deg - tm.yaw_deg, 360.0),
+            cal.mount.pitch_deg - tm.pitch_deg,
+            std::remainder(cal.mount.roll_deg - tm.roll_deg, 360.0), cal.std_deg(0), cal.std_deg(1),
+            cal.std_deg(2), cal.height_m ? *cal.height_m - truth.height_m : NAN, cal.height_std_m);
+      }
       if (c.drift && step_s >= 0 && t_s >= step_s) {
         if (!run.r.t_recal_s && cal.status == CalibrationStatus::kRecalibrating)
           run.r.t_recal_s = t_s - step_s;
@@ -233,10 +300,13 @@ void run(const Case& c, bool with_baseline, const std::vector<std::string>& trac
                                  t = vcalib::mountingFromRotation(
                                      sim.truth(sim.frameCount() - 1).R_VtoC);
     std::printf(
-        "|   %s final error yaw %+.3f pitch %+.3f roll %+.3f deg; lever arm %.2f m (%s, truth "
-        "%.2f)\n",
+        "|   %s final error yaw %+.3f pitch %+.3f roll %+.3f deg, height %+.2f%%; 1-sigma %.3f / "
+        "%.3f / %.3f deg, %.2f%%; lever arm %.2f m (%s, truth %.2f)\n",
         names[k].c_str(), e.yaw_deg - t.yaw_deg, e.pitch_deg - t.pitch_deg, e.roll_deg - t.roll_deg,
-        cal.lever_arm.x_m, vcalib::toString(cal.lever_arm.status), c.scenario.lever_arm_x_m);
+        run.r.height_err_pct, cal.std_deg(0), cal.std_deg(1), cal.std_deg(2),
+        cal.height_m ? 100.0 * cal.height_std_m / *cal.height_m : NAN, cal.lever_arm.x_m,
+        vcalib::toString(cal.lever_arm.status), c.scenario.lever_arm_x_m);
+    run.coverage.print(names[k]);
   }
 }
 
@@ -332,6 +402,12 @@ int main(int argc, char** argv) {
       }
     } else if (!std::strcmp(argv[i], "--seed") && i + 1 < argc) {
       seed = std::strtoull(argv[++i], nullptr, 10);
+    } else if (!std::strcmp(argv[i], "--trace") && i + 1 < argc) {
+      g_trace = std::fopen(argv[++i], "w");
+      if (!g_trace) {
+        std::fprintf(stderr, "--trace: cannot write %s\n", argv[i]);
+        return 2;
+      }
     } else if (!std::strcmp(argv[i], "--scenario") && i + 1 < argc) {
       only = argv[++i];
     } else if (!std::strcmp(argv[i], "--with-translation-only")) {
@@ -365,14 +441,15 @@ int main(int argc, char** argv) {
         return 2;
       }
     } else {
-      std::fprintf(stderr,
-                   "usage: %s [--seconds S] [--seed N] [--scenario front_640|left_640|rear_640|"
-                   "front_720_mix|front_640_step|{front_640,left_640,rear_640,front_720}_real|"
-                   "front_640_real_step|curve_0..curve_5|curves] [--allow-curves] "
-                   "[--no-baseline] [--with-translation-only] [--tracker klt|bm|both] "
-                   "[--roi derived|fixed|both] [--roi-ratio R] [--roll-gradient G] [--bm-refine N] "
-                   "[--bm-wide-radius N] [--filter iekf|paper003]\n",
-                   argv[0]);
+      std::fprintf(
+          stderr,
+          "usage: %s [--seconds S] [--seed N] [--scenario front_640|left_640|rear_640|"
+          "front_720_mix|front_640_step|{front_640,left_640,rear_640,front_720}_real|"
+          "front_640_real_step|curve_0..curve_5|curves] [--allow-curves] "
+          "[--no-baseline] [--trace FILE] [--with-translation-only] [--tracker klt|bm|both] "
+          "[--roi derived|fixed|both] [--roi-ratio R] [--roll-gradient G] [--bm-refine N] "
+          "[--bm-wide-radius N] [--filter iekf|paper003]\n",
+          argv[0]);
       return 2;
     }
   }
@@ -421,5 +498,6 @@ int main(int argc, char** argv) {
     if ((only.empty() && !curve) || only == c.name || (curve && only == "curves"))
       run(c, baseline, trackers, rois, base, bm, allow_curves, translation_only);
   }
+  if (g_trace) std::fclose(g_trace);
   return 0;
 }

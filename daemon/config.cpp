@@ -51,6 +51,10 @@ void parseAll(Ctx* ctx, const YAML::Node& root, DaemonConfig* c) {
     m.number("roll_gradient_deg_per_m_s2", &g);
     check(ctx, m, "roll_gradient_deg_per_m_s2", std::abs(g) <= 5.0,
           "must be in [-5, 5] deg per m/s^2");
+    double& gs = c->estimator.roll_gradient_std_deg_per_m_s2;
+    m.number("roll_gradient_std_deg_per_m_s2", &gs);
+    check(ctx, m, "roll_gradient_std_deg_per_m_s2", gs >= 0.0 && gs <= 5.0,
+          "must be in [0, 5] deg per m/s^2");
     m.finish();
   }
   parseVehicle(ctx, top.sub("vehicle"), &c->vehicle);
@@ -166,6 +170,7 @@ void parseAll(Ctx* ctx, const YAML::Node& root, DaemonConfig* c) {
       im.number("initial_height_sigma_frac", &k.initial_height_sigma_frac);
       im.number("feature_gate_sigma", &k.feature_gate_sigma);
       im.number("pair_gate_probability", &k.pair_gate_probability);
+      im.number("speed_scale_std_frac", &k.speed_scale_std_frac);
       check(ctx, im, "track_sigma_px", k.track_sigma_px >= 0.0, "must be >= 0 (0: measured)");
       check(ctx, im, "road_sigma_px", k.road_sigma_px >= 0.0, "must be >= 0 (0: measured)");
       check(ctx, im, "rotation_random_walk_deg_per_sqrt_s",
@@ -184,6 +189,8 @@ void parseAll(Ctx* ctx, const YAML::Node& root, DaemonConfig* c) {
       check(ctx, im, "feature_gate_sigma", k.feature_gate_sigma > 0.0, "must be > 0");
       check(ctx, im, "pair_gate_probability",
             k.pair_gate_probability > 0.5 && k.pair_gate_probability < 1.0, "must be in (0.5, 1)");
+      check(ctx, im, "speed_scale_std_frac",
+            k.speed_scale_std_frac >= 0.0 && k.speed_scale_std_frac <= 0.2, "must be in [0, 0.2]");
       std::string why;
       if (ctx->ok() && !k.isValid(&why)) ctx->fail(YAML::Node(), "estimator.iekf", why);
       im.finish();

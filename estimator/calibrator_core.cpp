@@ -112,6 +112,8 @@ bool validateCalibratorTunables(const CalibratorOptions& o, std::string* why) {
     return fail(why, "nominal_lever_arm_x_m must be in [-10, 10] m (or NaN: unknown)");
   if (!(std::abs(o.roll_gradient_deg_per_m_s2) <= 5.0))
     return fail(why, "roll_gradient_deg_per_m_s2 must be in [-5, 5] deg per m/s^2");
+  if (!(o.roll_gradient_std_deg_per_m_s2 >= 0.0 && o.roll_gradient_std_deg_per_m_s2 <= 5.0))
+    return fail(why, "roll_gradient_std_deg_per_m_s2 must be in [0, 5] deg per m/s^2");
   if (!(o.calibrated_bound_deg > 0.0 && o.calibrated_height_bound_frac > 0.0))
     return fail(why, "calibrated_bound_deg and calibrated_height_bound_frac must be positive");
   if (!(o.drift_cusum_threshold > 0.0)) return fail(why, "drift_cusum_threshold must be positive");
@@ -187,6 +189,13 @@ Eigen::Matrix3d CalibratorCore::correctLeverArm(const PairMeasurement& m) {
   return m.R_VtoC * Eigen::AngleAxisd(-phi, Eigen::Vector3d::UnitZ()).toRotationMatrix();
 }
 
+double CalibratorCore::leverArmStdM() const {
+  // The fit's once known; else 0.5 m for a configured one, 2 m for none (curves uncorrected).
+  const LeverArmEstimate& a = calibration_.lever_arm;
+  if (a.status == ObservedStatus::kKnown) return a.std_m;
+  return std::isfinite(options_.nominal_lever_arm_x_m) ? 0.5 : 2.0;
+}
+
 double CalibratorCore::heightPrior() const {
   if (use_iekf_)
     return iekf_.initialized() && iekf_.heightKnown() ? iekf_.heightM() : nominal_.height_m;
@@ -259,6 +268,16 @@ void CalibratorCore::updateIekf(int64_t t_ns, const PairMeasurement& m, const Ei
       ++calibration_.rejections["invalid_height"];
   }
   pair.R_corr = R_e.transpose() * m.R_VtoC;  // R_meas = R_e R_corr: lever arm, body roll
+  // Their uncertainty: the yaw's k times the lever arm's, about the up axis; the roll's a_lat
+  // times the roll gradient's, about the vehicle's forward axis (in the heading frame of psi).
+  if (m.curvature_1_m && std::isfinite(*m.curvature_1_m))
+    pair.corr_cov(2, 2) = std::pow(*m.curvature_1_m * leverArmStdM(), 2);
+  if (m.lateral_accel_m_s2 && std::isfinite(*m.lateral_accel_m_s2)) {
+    const Eigen::Vector3d u = headingFrame(nominal_.angles.yaw_deg).transpose().col(0);
+    pair.corr_cov +=
+        std::pow(*m.lateral_accel_m_s2 * options_.roll_gradient_std_deg_per_m_s2 * kDeg, 2) * u *
+        u.transpose();
+  }
   pair.features = &m.features;
   const IekfFilter::Result r = iekf_.update(pair);
   switch (r.verdict) {
@@ -280,19 +299,9 @@ void CalibratorCore::updateIekf(int64_t t_ns, const PairMeasurement& m, const Ei
   }
   if (phase_ == Phase::kUncalibrated && r.verdict != IekfFilter::Verdict::kReset)
     phase_ = Phase::kCalibrating;
-  if (r.verdict == IekfFilter::Verdict::kAccepted || r.reason == "filter_innovation_gate") {
-    // In a curve the yaw also carries the lever-arm term atan(x k): its uncertainty (the fit's,
-    // 0.5 m for a configured one, 2 m unknown) widens the yaw's sigma for the drift decision.
-    IekfFilter::Result d = r;
-    if (m.curvature_1_m && std::isfinite(*m.curvature_1_m)) {
-      const LeverArmEstimate& a = calibration_.lever_arm;
-      const double x_std = a.status == ObservedStatus::kKnown              ? a.std_m
-                           : std::isfinite(options_.nominal_lever_arm_x_m) ? 0.5
-                                                                           : 2.0;
-      d.deviation_sigma(2) = std::hypot(d.deviation_sigma(2), *m.curvature_1_m * x_std);
-    }
-    detectDriftIekf(d);
-  }
+  // The deviation's sigma includes the curve corrections' uncertainty (corr_cov).
+  if (r.verdict == IekfFilter::Verdict::kAccepted || r.reason == "filter_innovation_gate")
+    detectDriftIekf(r);
   updatePhase();
   updateInvalid();
   publish(t_ns);
@@ -563,6 +572,9 @@ void CalibratorCore::publish(int64_t t_ns) {
     if (iekf_.heightKnown()) {
       c.height_m = iekf_.heightM();
       c.height_spread_m = iekf_.bodySigma()(3) * iekf_.heightM();
+      // The speed's scale error, which the images cannot see, is in the published height's
+      // uncertainty (not in the filter's, which decides "calibrated": more pairs do not help).
+      C(3, 3) += std::pow(options_.iekf.speed_scale_std_frac * iekf_.heightM(), 2);
       c.height_std_m = std::sqrt(C(3, 3));
     } else {  // no height estimate: no height uncertainty either
       C.row(3).setConstant(std::nan(""));

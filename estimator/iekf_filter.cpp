@@ -16,6 +16,14 @@ namespace {
 constexpr double kDeg = M_PI / 180.0;
 constexpr int kPsi = 0, kH = 3, kNu = 4, kNuH = 7, kS = 8;
 
+// The pair's curve-correction covariance (IekfPair::corr_cov); none when it is not one.
+Eigen::Matrix3d corrCov(const IekfPair& pair) {
+  const Eigen::Matrix3d& C = pair.corr_cov;
+  const bool ok = C.allFinite() && (C - C.transpose()).cwiseAbs().maxCoeff() <= 1e-12 &&
+                  (C.diagonal().array() >= 0.0).all();
+  return ok ? C : Eigen::Matrix3d::Zero();
+}
+
 bool fail(std::string* why, const std::string& text) {
   if (why) *why = text;
   return false;
@@ -68,6 +76,8 @@ bool IekfOptions::isValid(std::string* why) const {
   if (max_gated_in_row < 1) return fail(why, "iekf.max_gated_in_row must be >= 1");
   if (!(pair_sigma_deg > 0 && pair_height_sigma_frac > 0))
     return fail(why, "iekf.pair_sigma_deg and pair_height_sigma_frac must be > 0");
+  if (!(speed_scale_std_frac >= 0 && speed_scale_std_frac <= 0.2))
+    return fail(why, "iekf.speed_scale_std_frac must be in [0, 0.2]");
   return true;
 }
 
@@ -234,6 +244,7 @@ IekfFilter::Result IekfFilter::updateWithFeatures(const IekfPair& pair) {
   z_prior << x_, 0.0;
   LocalMatrix P_prior = LocalMatrix::Zero();
   P_prior.topLeftCorner<kDim, kDim>() = P_;
+  P_prior.block<3, 3>(kNu, kNu) += corrCov(pair);
   // The travelled distance: measured (1% per pair), or free around the pair's own scale.
   double distance_m = 0.0;
   if (pf) distance_m = speed_known ? pf->distance_m : pf->theta * x_(kH);
@@ -427,10 +438,11 @@ IekfFilter::Result IekfFilter::finish(const IekfPair& pair, const Local& z,
   // The pair's own deviation (from its features alone, not shrunk by the filter's prior) from
   // the mounting estimate before it, and its sigma under the model.
   r.deviation.head<3>() = own.lumped.head<3>() - z_prior.segment<3>(kPsi);
+  const Eigen::Matrix3d corr_cov = corrCov(pair);
   r.deviation(3) = own.lumped(3) * nominal_height_m_ / z_prior(kH) - 1.0;
   for (int k = 0; k < 3; ++k)
-    r.deviation_sigma(k) =
-        std::sqrt(P_prior(kPsi + k, kPsi + k) + body_sigma_(k) * body_sigma_(k) + own.var(k));
+    r.deviation_sigma(k) = std::sqrt(P_prior(kPsi + k, kPsi + k) + body_sigma_(k) * body_sigma_(k) +
+                                     own.var(k) + corr_cov(k, k));
   r.deviation_sigma(3) = std::sqrt(P_prior(kH, kH) / (z_prior(kH) * z_prior(kH)) +
                                    body_sigma_(3) * body_sigma_(3) + own.var(3));
   if (rank == 0 || d2 > chiSquareQuantile(rank, pair_gate_z_)) {

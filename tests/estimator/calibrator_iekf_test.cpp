@@ -131,5 +131,67 @@ TEST(CalibratorIekf, StateCarriesTheCovarianceAndAnotherFiltersStateIsRefused) {
   EXPECT_TRUE(restored.calibration().std_deg.allFinite());  // the good state stays
 }
 
+// GIVEN 0.1 deg noisy pair-level measurements at 10/s, in turn 10 s straight and 10 s in a curve
+//   (k = 0.002 / m) whose yaw the camera's lever arm of 1.7 m turns by atan(1.7 k) = 0.195 deg,
+//   no lever arm configured and its fit kept from becoming known
+// WHEN 60 s are fed with the curvature given, and again without it (the correction unknown to be
+//   uncertain)
+// THEN with it the curve pairs weigh less in yaw (their correction is uncertain by k x 2 m =
+//   0.23 deg against the pairs' 0.1: a sixth of the weight) and the final yaw error is under half
+//   of that without it (measured: 0.0006 against 0.059 deg)
+TEST(CalibratorIekf, ACurvePairWhoseCorrectionIsUncertainWeighsLessInYaw) {
+  const Mounting nominal = frontNominal();
+  const MountingAngles truth{0.5, 5.5, 0.0};
+  const Eigen::Matrix3d R_true = rotationFromMounting(truth);
+  CalibratorOptions o = iekfOptions();
+  o.lever_arm.min_curve_samples = 1'000'000;
+  o.iekf.pair_sigma_deg = 0.1;
+  auto final_yaw_error = [&](bool give_curvature) {
+    CalibratorCore core(nominal, o);
+    MeasurementStream s(21, 0.1, 0.0);
+    for (int i = 0; i < 600; ++i) {
+      PairMeasurement m = s.next(R_true, 1.4);
+      if ((i / 100) % 2 == 1) {
+        constexpr double k = 0.002;
+        m.R_VtoC = m.R_VtoC * Eigen::AngleAxisd(std::atan(1.7 * k), Eigen::Vector3d::UnitZ());
+        m.t_c = -m.R_VtoC.col(0);
+        if (give_curvature) m.curvature_1_m = k;
+      } else if (give_curvature) {
+        m.curvature_1_m = 0.0;
+      }
+      core.update(i * kPeriodNs, m);
+    }
+    EXPECT_EQ(core.calibration().lever_arm.status, ObservedStatus::kUnknown);
+    return std::abs(core.calibration().mount.yaw_deg - truth.yaw_deg);
+  };
+  const double ignored = final_yaw_error(false);
+  const double weighed = final_yaw_error(true);
+  EXPECT_GT(ignored, 0.04);  // the curves' 0.195 deg, at full weight for half the pairs
+  EXPECT_LT(weighed, 0.5 * ignored) << "ignored " << ignored << ", weighed " << weighed;
+}
+
+// GIVEN a calibrated IEKF with a known speed WHEN the published height uncertainty is read THEN
+//   it is at least iekf.speed_scale_std_frac of the height (the speed's scale error, which the
+//   images cannot see), and without that term it is the filter's own, far smaller one
+TEST(CalibratorIekf, PublishedHeightUncertaintyIncludesTheSpeedScale) {
+  const Mounting nominal = frontNominal();
+  const Eigen::Matrix3d R_true = rotationFromMounting({0.5, 5.5, 0.0});
+  auto height_std_frac = [&](double scale_std) {
+    CalibratorOptions o = iekfOptions();
+    o.iekf.speed_scale_std_frac = scale_std;
+    CalibratorCore core(nominal, o);
+    MeasurementStream s(5, 0.2, 0.0);
+    for (int i = 0; i < 300; ++i) core.update(i * kPeriodNs, s.next(R_true, 1.4));
+    const Calibration& c = core.calibration();
+    EXPECT_EQ(c.status, CalibrationStatus::kCalibrated) << "speed_scale_std_frac " << scale_std;
+    return c.height_m ? c.height_std_m / *c.height_m : std::nan("");
+  };
+  const double own = height_std_frac(0.0);
+  const double with_scale = height_std_frac(0.02);
+  EXPECT_LT(own, 0.005);
+  EXPECT_GE(with_scale, 0.02);
+  EXPECT_NEAR(with_scale * with_scale, own * own + 0.02 * 0.02, 0.1 * own * own);
+}
+
 }  // namespace
 }  // namespace vcalib

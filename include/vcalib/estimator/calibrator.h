@@ -55,6 +55,9 @@ struct CalibratorOptions {
   /// the camera with it; each measurement's roll is corrected by -g a_lat with this configured
   /// roll gradient g (mounting.roll_gradient_deg_per_m_s2; 0: uncorrected).
   double roll_gradient_deg_per_m_s2 = 0.0;
+  /// How well that roll gradient is known (1-sigma, deg per m/s^2; the IEKF filter): a curve pair's
+  /// roll is uncertain by this times its lateral acceleration (docs/estimator.md "Curves").
+  double roll_gradient_std_deg_per_m_s2 = 0.5;
   /// The recursive filter (estimator.filter): the feature-level robust IEKF with a covariance
   /// (estimator/iekf_filter.h), or Miksch et al. 2010's per-axis window filter (no uncertainty).
   enum class Filter { kIekf, kPaper003 };

@@ -78,6 +78,8 @@ class CalibratorCore {
 
   /// Feeds the lever-arm fit and returns the measurement corrected to the vehicle's forward axis.
   Eigen::Matrix3d correctLeverArm(const PairMeasurement& m);
+  /// 1-sigma of the lever arm the curve correction uses, m.
+  double leverArmStdM() const;
   /// The IEKF's part of update(): filter, CUSUM drift, phase (options.filter == kIekf).
   void updateIekf(int64_t t_ns, const PairMeasurement& m, const Eigen::Vector3d& psi,
                   const Eigen::Matrix3d& R_e);

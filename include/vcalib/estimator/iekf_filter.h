@@ -49,6 +49,10 @@ struct IekfOptions {
   /// Pair-level measurements without features (synthetic streams): 1-sigma per axis and height.
   double pair_sigma_deg = 0.3;
   double pair_height_sigma_frac = 0.01;
+  /// 1-sigma of the vehicle speed's scale (wheel odometry: tyre wear and pressure, speedometer
+  /// bias). The images give the height only as distance / speed, so the published height's
+  /// uncertainty is at least this fraction of it; the filter cannot learn it.
+  double speed_scale_std_frac = 0.01;
 
   bool isValid(std::string* why) const;
 };
@@ -64,6 +68,10 @@ struct IekfPair {
   /// Known rotations of the measured frame against the vehicle's: R_meas = R_e(psi) R_corr (lever
   /// arm in curves, body roll).
   Eigen::Matrix3d R_corr = Eigen::Matrix3d::Identity();
+  /// Covariance of R_corr's rotation vector (nominal heading frame, as psi; rad^2): the curve
+  /// corrections are only as good as the lever arm and the roll gradient they use. The pair's
+  /// body nuisance takes it, so that a curve pair weighs less in the axes it leaves uncertain.
+  Eigen::Matrix3d corr_cov = Eigen::Matrix3d::Zero();
   const PairFeatures* features = nullptr;  ///< null or empty: pair-level measurement
 };
 
