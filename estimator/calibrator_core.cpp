@@ -268,18 +268,35 @@ void CalibratorCore::updateIekf(int64_t t_ns, const PairMeasurement& m, const Ei
       ++calibration_.rejections["invalid_height"];
   }
   pair.R_corr = R_e.transpose() * m.R_VtoC;  // R_meas = R_e R_corr: lever arm, body roll
-  // Their uncertainty: the yaw's k times the lever arm's, about the up axis; the roll's a_lat
-  // times the roll gradient's, about the vehicle's forward axis (in the heading frame of psi).
+  // Their 1-sigma errors in psi: the yaw's k times the lever arm's, about the up axis; the roll's
+  // a_lat times the roll gradient's, about the vehicle's forward axis (in the heading frame).
+  Eigen::Vector3d e_lever = Eigen::Vector3d::Zero(), e_roll = Eigen::Vector3d::Zero();
   if (m.curvature_1_m && std::isfinite(*m.curvature_1_m))
-    pair.corr_cov(2, 2) = std::pow(*m.curvature_1_m * leverArmStdM(), 2);
-  if (m.lateral_accel_m_s2 && std::isfinite(*m.lateral_accel_m_s2)) {
-    const Eigen::Vector3d u = headingFrame(nominal_.angles.yaw_deg).transpose().col(0);
-    pair.corr_cov +=
-        std::pow(*m.lateral_accel_m_s2 * options_.roll_gradient_std_deg_per_m_s2 * kDeg, 2) * u *
-        u.transpose();
-  }
+    e_lever(2) = *m.curvature_1_m * leverArmStdM();
+  if (m.lateral_accel_m_s2 && std::isfinite(*m.lateral_accel_m_s2))
+    e_roll = *m.lateral_accel_m_s2 * options_.roll_gradient_std_deg_per_m_s2 * kDeg *
+             headingFrame(nominal_.angles.yaw_deg).transpose().col(0);
+  pair.corr_cov = e_lever * e_lever.transpose() + e_roll * e_roll.transpose();
   pair.features = &m.features;
+  const bool was_running = iekf_.initialized();
+  const Eigen::Matrix3d P_before = iekf_.covariance().topLeftCorner<3, 3>();
   const IekfFilter::Result r = iekf_.update(pair);
+  // One lever arm and one roll gradient turn every curve pair alike: their error in the estimate
+  // is the gain-weighted sum of the pairs' (a Schmidt consider term, s+ = (I - K) s- + K e with
+  // I - K = P+ P-^-1 for psi), not an average that shrinks. Published on top of P (publish()).
+  if (r.verdict == IekfFilter::Verdict::kAccepted && was_running) {
+    const Eigen::LDLT<Eigen::Matrix3d> prior(P_before);
+    if (prior.info() == Eigen::Success) {
+      const Eigen::Matrix3d keep =
+          iekf_.covariance().topLeftCorner<3, 3>() * prior.solve(Eigen::Matrix3d::Identity());
+      const Eigen::Matrix3d gain = Eigen::Matrix3d::Identity() - keep;
+      consider_lever_ = keep * consider_lever_ + gain * e_lever;
+      consider_roll_ = keep * consider_roll_ + gain * e_roll;
+    }
+  } else if (!iekf_.initialized()) {
+    consider_lever_.setZero();
+    consider_roll_.setZero();
+  }
   switch (r.verdict) {
     case IekfFilter::Verdict::kBootstrapping:
       if (iekf_.initialized()) iekf_accepted_ = options_.iekf.bootstrap_count;
@@ -567,8 +584,10 @@ void CalibratorCore::publish(int64_t t_ns) {
     c.height_m.reset();
     c.height_spread_m = 0.0;
     if (!init) return;
-    Eigen::Matrix4d C =
-        mountCovariance(R_nominal_, nominal_.angles.yaw_deg, psi, iekf_.covariance());
+    Eigen::Matrix4d P = iekf_.covariance();
+    P.topLeftCorner<3, 3>() +=
+        consider_lever_ * consider_lever_.transpose() + consider_roll_ * consider_roll_.transpose();
+    Eigen::Matrix4d C = mountCovariance(R_nominal_, nominal_.angles.yaw_deg, psi, P);
     if (iekf_.heightKnown()) {
       c.height_m = iekf_.heightM();
       c.height_spread_m = iekf_.bodySigma()(3) * iekf_.heightM();
@@ -718,6 +737,8 @@ bool CalibratorCore::restoreIekf(const CalibratorState& s, std::string* why) {
                       s.covariance, s.height_known, &inner))
     return fail(why, "state " + inner);
   iekf_ = filter;
+  consider_lever_.setZero();  // not persisted: rebuilt by the next curve pairs
+  consider_roll_.setZero();
   iekf_accepted_ = s.measurements;
   accepted_at_reinit_ = 0;
   phase_ = phase;

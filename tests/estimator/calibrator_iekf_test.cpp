@@ -193,5 +193,34 @@ TEST(CalibratorIekf, PublishedHeightUncertaintyIncludesTheSpeedScale) {
   EXPECT_NEAR(with_scale * with_scale, own * own + 0.02 * 0.02, 0.1 * own * own);
 }
 
+// GIVEN 0.1 deg noisy pair-level measurements at 10/s, all in one long curve (k = 0.002 / m)
+//   whose yaw the unknown lever arm of 1.7 m turns by 0.195 deg WHEN 60 s are fed THEN the yaw
+//   is off by about that (no straight pair tells it apart), and the published yaw uncertainty
+//   says so: its 95% bound holds the truth, because the lever arm's error turns every pair alike
+//   (consider term k x 2 m = 0.23 deg), not an error that averages out over the pairs
+TEST(CalibratorIekf, OneLeverArmForAllCurvePairsIsInThePublishedYawUncertainty) {
+  const Mounting nominal = frontNominal();
+  const MountingAngles truth{0.5, 5.5, 0.0};
+  const Eigen::Matrix3d R_true = rotationFromMounting(truth);
+  CalibratorOptions o = iekfOptions();
+  o.lever_arm.min_curve_samples = 1'000'000;
+  o.iekf.pair_sigma_deg = 0.1;
+  CalibratorCore core(nominal, o);
+  MeasurementStream s(23, 0.1, 0.0);
+  constexpr double k = 0.002;
+  for (int i = 0; i < 600; ++i) {
+    PairMeasurement m = s.next(R_true, 1.4);
+    m.R_VtoC = m.R_VtoC * Eigen::AngleAxisd(std::atan(1.7 * k), Eigen::Vector3d::UnitZ());
+    m.t_c = -m.R_VtoC.col(0);
+    m.curvature_1_m = k;
+    core.update(i * kPeriodNs, m);
+  }
+  const Calibration& c = core.calibration();
+  const double err = std::abs(c.mount.yaw_deg - truth.yaw_deg);
+  EXPECT_GT(err, 0.1);
+  EXPECT_GT(c.std_deg(0), 0.8 * k * 2.0 * 180.0 / M_PI) << "yaw error " << err;
+  EXPECT_LT(err, 1.96 * c.std_deg(0));
+}
+
 }  // namespace
 }  // namespace vcalib

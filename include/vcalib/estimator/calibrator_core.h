@@ -103,6 +103,10 @@ class CalibratorCore {
   bool use_iekf_;
   IekfFilter iekf_;
   int64_t iekf_accepted_ = 0;  ///< pairs the IEKF accepted since it (re)started
+  /// The estimate's psi error from the lever arm's and the roll gradient's 1-sigma errors (rad):
+  /// consider terms of the published covariance.
+  Eigen::Vector3d consider_lever_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d consider_roll_ = Eigen::Vector3d::Zero();
   /// IEKF drift: per axis (psi x, y, z, height) the upper / lower CUSUM, the pairs since each
   /// last left zero, and the latest deviations (ring) to restart from.
   Eigen::Vector4d cusum_hi_ = Eigen::Vector4d::Zero(), cusum_lo_ = Eigen::Vector4d::Zero();
