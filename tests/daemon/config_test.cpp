@@ -89,7 +89,8 @@ camera:
   fps: 30
   format: YUYV
 intrinsics: cam/front.yaml
-mounting: {R_e: [0, -1, 0, 0, 0, -1, 1, 0, 0], height_m: 1.3, roll_gradient_deg_per_m_s2: 0.45}
+mounting: {R_e: [0, -1, 0, 0, 0, -1, 1, 0, 0], height_m: 1.3, roll_gradient_deg_per_m_s2: 0.45,
+           roll_gradient_std_deg_per_m_s2: 0.1}
 vehicle:
   source: can:can1
   dbc: /etc/vcalib/car.dbc
@@ -123,6 +124,7 @@ log_level: debug
   EXPECT_EQ(c.gating.max_vehicle_gap_ns, 150'000'000);
   EXPECT_EQ(c.gating.max_lateral_accel_m_s2, 0.6);
   EXPECT_EQ(c.estimator.roll_gradient_deg_per_m_s2, 0.45);
+  EXPECT_EQ(c.estimator.roll_gradient_std_deg_per_m_s2, 0.1);
   EXPECT_EQ(c.method, "opencv-baseline");
   EXPECT_EQ(c.estimator.min_measurements, 100);
   ASSERT_TRUE(c.drift_reference.has_value());
@@ -253,6 +255,10 @@ TEST(Config, EveryValueIsChecked) {
        "estimator.iekf.initial_sigma_deg: must be in (0, 30]"},
       {"estimator: {iekf: {body_time_constant_s: -2}}",
        "estimator.iekf.body_time_constant_s: must be >= 0"},
+      {"estimator: {iekf: {speed_scale_std_frac: 0.5}}",
+       "estimator.iekf.speed_scale_std_frac: must be in [0, 0.2]"},
+      {"estimator: {iekf: {speed_scale_std_frac: -0.01}}",
+       "estimator.iekf.speed_scale_std_frac: must be in [0, 0.2]"},
       {"estimator: {iekf: {gate: 3}}", "estimator.iekf.gate: unknown key"},
       {"state: {save_interval_s: 0.1}", "state.save_interval_s: must be >= 1"},
       {"gpio: {calibrated: {line: 3}}", "gpio.calibrated.chip: required"},
@@ -292,6 +298,9 @@ TEST(Config, CameraAndMountingErrors) {
       {"camera: {name: f, source: \"sim:\"}\nmounting: {height_m: 1, roll_gradient_deg_per_m_s2: "
        "6}",
        "mounting.roll_gradient_deg_per_m_s2: must be in [-5, 5]"},
+      {"camera: {name: f, source: \"sim:\"}\nmounting: {height_m: 1, "
+       "roll_gradient_std_deg_per_m_s2: -0.1}",
+       "mounting.roll_gradient_std_deg_per_m_s2: must be in [0, 5]"},
       {"camera: {name: f, source: \"sim:\"}\nmounting: {height_m: 0}",
        "mounting.height_m: must be in"},
       {"camera: {name: f, source: \"sim:\"}\nmounting: {R_e: [1, 0, 0, 0, 1, 0, 0, 0, 2]}",
