@@ -5,8 +5,9 @@
 // the height 10% high (tests/recorded/real_drive_score.h). Truth
 // (tests/recorded/kitti_raw_truth.h): the mean OXTS motion direction over frames >= 5 m/s, the mean
 // lidar road normal and height (drive 0013; drive 0001 has no lidar: its up axis is the IMU's, its
-// height 0013's, same car and day). Eligible pairs: OXTS speed >= 5 m/s, |yaw rate| <= 3 deg/s,
-// |acceleration| <= 1 m/s^2.
+// height 0013's, same car and day); with lidar also the mean motion direction of the lidar
+// odometry (tests/recorded/lidar_odometry.h), a truth without the IMU. Eligible pairs: OXTS speed
+// >= 5 m/s, |yaw rate| <= 3 deg/s, |acceleration| <= 1 m/s^2.
 //
 // Usage: real_drive_accuracy [KITTI_RAW_DATE_DIR]   (default ../shared/data/kitti_raw/2011_09_26)
 #include <unistd.h>
@@ -19,6 +20,7 @@
 #include <opencv2/core/utility.hpp>
 
 #include "recorded/kitti_raw_truth.h"
+#include "recorded/lidar_odometry.h"
 #include "recorded/real_drive_score.h"
 #include "vcalib/estimator/mounting.h"
 
@@ -37,6 +39,7 @@ std::string number(const std::optional<double>& v, const char* format) {
 
 void printTruth(const char* drive, const KittiDriveTruth& truth, const RealDriveReference& ref) {
   const vcalib::MountingAngles a = vcalib::mountingFromRotation(ref.R_VtoC);
+  const std::optional<Eigen::Vector3d>& lidar = ref.forward_lidar_C;
   double sum2 = 0;
   int n = 0;
   for (const vcalib::test::KittiFrameTruth& f : truth.frames)
@@ -45,10 +48,12 @@ void printTruth(const char* drive, const KittiDriveTruth& truth, const RealDrive
   std::printf(
       "%s: %zu frames, %zu lidar scans; truth mounting yaw %.3f pitch %.3f roll %.3f deg (up from "
       "%s), height %.4f m; motion direction scatter %.3f deg RMS over %d frames; eligible pairs "
-      "%lld\n",
+      "%lld; lidar odometry's motion direction %s deg from OXTS's, %s deg above the road plane\n",
       drive, truth.frames.size(), truth.roads.size(), a.yaw_deg, a.pitch_deg, a.roll_deg,
       ref.up_from_lidar ? "lidar" : "the IMU", ref.height_m, std::sqrt(sum2 / std::max(n, 1)), n,
-      static_cast<long long>(ref.eligible_pairs));
+      static_cast<long long>(ref.eligible_pairs),
+      lidar ? number(vcalib::test::angleDeg(*lidar, ref.forward_C), "%.3f").c_str() : "n/a",
+      lidar ? number(std::asin(lidar->dot(ref.up_C)) * 180.0 / M_PI, "%+.3f").c_str() : "n/a");
 }
 
 }  // namespace
@@ -82,7 +87,15 @@ int main(int argc, char** argv) {
       return 1;
     }
     if (!truth.roads.empty()) fallback_height_m = vcalib::test::meanRoadHeight(truth);
-    const RealDriveReference ref = vcalib::test::referenceOf(truth, fallback_height_m);
+    RealDriveReference ref = vcalib::test::referenceOf(truth, fallback_height_m);
+    if (!truth.roads.empty()) {
+      std::vector<vcalib::test::LidarChord> chords;
+      if (!vcalib::test::lidarChords(dir, truth, +1, &chords, &why)) {
+        std::fprintf(stderr, "real_drive_accuracy: %s\n", why.c_str());
+        return 1;
+      }
+      ref.forward_lidar_C = vcalib::test::meanChordDirection(chords);
+    }
     printTruth(drive, truth, ref);
     for (const auto& gating : gatings) {
       for (const char* method : methods) {
@@ -100,11 +113,15 @@ int main(int argc, char** argv) {
         char row[512];
         std::snprintf(
             row, sizeof row,
-            "| %s | %s | %s | %s | %.3f | %s | %s | %.3f | %lld / %lld | %s | %.0f |\n", drive + 11,
-            gating.name, method, s.status.c_str(), s.motion_dir_err_deg,
+            "| %s | %s | %s | %s | %.3f | %s | %s | %s | %.3f | %+.3f / %+.3f / %+.3f | %lld / "
+            "%lld | "
+            "%s | %.0f |\n",
+            drive + 11, gating.name, method, s.status.c_str(), s.motion_dir_err_deg,
+            number(s.motion_dir_lidar_err_deg, "%.3f").c_str(),
             number(s.road_normal_err_deg, "%.3f").c_str(),
-            number(s.height_err_pct, "%+.2f").c_str(), s.rotation_err_deg,
-            static_cast<long long>(s.pairs_used), static_cast<long long>(s.pairs_eligible),
+            number(s.height_err_pct, "%+.2f").c_str(), s.rotation_err_deg, s.mount_err_ypr_deg(0),
+            s.mount_err_ypr_deg(1), s.mount_err_ypr_deg(2), static_cast<long long>(s.pairs_used),
+            static_cast<long long>(s.pairs_eligible),
             s.first_calibrated_s ? number(s.first_calibrated_s, "%.1f").c_str() : "never", wall_s);
         rows += row;
         rejections += std::string("- ") + (drive + 11) + ", " + gating.name + ", " + method +
@@ -116,9 +133,11 @@ int main(int argc, char** argv) {
   }
   std::filesystem::remove_all(scratch);
   std::printf(
-      "\n| drive | gating | method | status | motion dir err (deg) | road normal err (deg) | "
-      "height err (%%) | R_e err (deg) | pairs used / eligible | first calibrated (s) | wall (s) "
-      "|\n|---|---|---|---|---|---|---|---|---|---|---|\n%s\nRejections:\n%s",
+      "\n| drive | gating | method | status | motion dir err (deg) | vs lidar odometry (deg) | "
+      "road normal err (deg) | "
+      "height err (%%) | R_e err (deg) | yaw / pitch / roll err (deg) | pairs used / eligible | "
+      "first calibrated (s) | wall (s) "
+      "|\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n%s\nRejections:\n%s",
       rows.c_str(), rejections.c_str());
   return 0;
 }

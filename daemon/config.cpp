@@ -111,6 +111,12 @@ void parseAll(Ctx* ctx, const YAML::Node& root, DaemonConfig* c) {
     e.measurer.tracker.method = tracker == "block_matching" ? TrackerOptions::Method::kBlockMatching
                                                             : TrackerOptions::Method::kKlt;
     m.boolean("pair_rotation", &e.measurer.motion.estimate_rotation);
+    PairMotionOptions& pm = e.measurer.motion;
+    double tilt_deg_s = pm.prior_tilt_rate_sigma_rad_s * (180.0 / M_PI);
+    m.number("pair_tilt_rate_sigma_deg_s", &tilt_deg_s);
+    if (check(ctx, m, "pair_tilt_rate_sigma_deg_s", tilt_deg_s > 0.0 && tilt_deg_s <= 30.0,
+              "must be in (0, 30]"))
+      pm.prior_tilt_rate_sigma_rad_s = tilt_deg_s * (M_PI / 180.0);
     RectifyOptions& roi = e.measurer.rectify;
     m.numberOrDerived("road_roi_min_m", &roi.roi_min_range_m);
     m.numberOrDerived("road_roi_max_m", &roi.roi_max_range_m);

@@ -7,8 +7,10 @@ set(VCALIB_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "shared
 # their own files (calib, OXTS, lidar), and replays on them scored against it (the real-drive tests
 # and bench/real_drive_accuracy).
 set(_support_srcs ${CMAKE_CURRENT_SOURCE_DIR}/recorded/kitti_raw_truth.cpp
+                  ${CMAKE_CURRENT_SOURCE_DIR}/recorded/lidar_odometry.cpp
                   ${CMAKE_CURRENT_SOURCE_DIR}/recorded/real_drive_score.cpp)
-add_library(vcalib_kitti_truth STATIC ${CMAKE_CURRENT_SOURCE_DIR}/recorded/kitti_raw_truth.cpp)
+add_library(vcalib_kitti_truth STATIC ${CMAKE_CURRENT_SOURCE_DIR}/recorded/kitti_raw_truth.cpp
+                                      ${CMAKE_CURRENT_SOURCE_DIR}/recorded/lidar_odometry.cpp)
 target_link_libraries(vcalib_kitti_truth PUBLIC Eigen3::Eigen)
 target_include_directories(vcalib_kitti_truth PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 add_library(vcalib_real_drive_score STATIC ${CMAKE_CURRENT_SOURCE_DIR}/recorded/real_drive_score.cpp)

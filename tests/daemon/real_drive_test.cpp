@@ -2,6 +2,7 @@
 // real-roads targets (DISABLED_ until the estimator meets them) and today's figures as a floor.
 #include <cmath>
 #include <cstdio>
+#include <optional>
 
 #include <gtest/gtest.h>
 
@@ -48,21 +49,25 @@ double durationS(const test::KittiDriveTruth& truth) {
   return truth.frames.empty() ? 0.0 : truth.frames.back().t_s;
 }
 
-// The real-roads targets on a replayed drive, the motion direction within motion_dir_max_deg:
-// height <= 2%, >= 80% of the eligible pairs used and, with lidar, road normal <= 0.25 deg and
-// "calibrated" before the end of the drive.
-void expectTargets(const std::string& drive, double motion_dir_max_deg, bool lidar) {
+// The real-roads targets on a replayed drive, the motion direction within motion_dir_max_deg and,
+// with lidar, the road normal within road_normal_max_deg: height <= 2%, >= 80% of the eligible
+// pairs used and, when `calibrated` is asked, that status before the end of the drive.
+void expectTargets(const std::string& drive, double motion_dir_max_deg,
+                   std::optional<double> road_normal_max_deg, bool calibrated) {
   const DriveRun run = replayScored(drive, "vcalib", kTargetGating);
   const ReplayScore& s = run.score;
   EXPECT_LE(s.motion_dir_err_deg, motion_dir_max_deg);
   ASSERT_TRUE(s.height_err_pct.has_value());
   EXPECT_LE(std::abs(*s.height_err_pct), 2.0);
   EXPECT_GE(s.pairs_used, 0.8 * static_cast<double>(s.pairs_eligible));
-  if (!lidar) return;
-  ASSERT_TRUE(s.road_normal_err_deg.has_value());
-  EXPECT_LE(*s.road_normal_err_deg, 0.25);
-  ASSERT_TRUE(s.first_calibrated_s.has_value());
-  EXPECT_LT(*s.first_calibrated_s, durationS(run.truth));
+  if (road_normal_max_deg) {
+    ASSERT_TRUE(s.road_normal_err_deg.has_value());
+    EXPECT_LE(*s.road_normal_err_deg, *road_normal_max_deg);
+  }
+  if (calibrated) {
+    ASSERT_TRUE(s.first_calibrated_s.has_value());
+    EXPECT_LT(*s.first_calibrated_s, durationS(run.truth));
+  }
 }
 
 // GIVEN the real drive 0013 (144 frames, ~11.7 m/s, gently curving, lidar) and the minimal
@@ -71,7 +76,7 @@ void expectTargets(const std::string& drive, double motion_dir_max_deg, bool lid
 // THEN the real-roads targets hold, the motion direction <= 0.2 deg
 TEST(RealDrive, DISABLED_Drive0013MeetsTheRealRoadsTargets) {
   VCALIB_REQUIRE_SHARED_DATA();
-  expectTargets("2011_09_26_drive_0013_sync", 0.2, true);
+  expectTargets("2011_09_26_drive_0013_sync", 0.2, 0.25, true);
 }
 
 // GIVEN the real drive 0001 (108 frames, ~9.7 m/s, mostly straight, no lidar), the same setup
@@ -79,29 +84,31 @@ TEST(RealDrive, DISABLED_Drive0013MeetsTheRealRoadsTargets) {
 // THEN the targets without lidar hold, the motion direction <= 0.2 deg
 TEST(RealDrive, DISABLED_Drive0001MeetsTheRealRoadsTargets) {
   VCALIB_REQUIRE_SHARED_DATA();
-  expectTargets("2011_09_26_drive_0001_sync", 0.2, false);
+  expectTargets("2011_09_26_drive_0001_sync", 0.2, std::nullopt, false);
 }
 
 // The rotation-aware estimator, measured with the same setup (docs/BENCHMARKS.md, "Real drives
-// (KITTI raw)", 2026-12-17), meets every target but the motion direction, which is asserted with
-// a margin over the measured figure so that a regression fails. The nominal mounting starts 2.39
+// (KITTI raw)", 2026-12-18: the road truth after KITTI's vertical-angle correction), asserted with
+// a margin over the measured figures so that a regression fails. The nominal mounting starts 2.39
 // deg off in motion direction.
 
 // GIVEN drive 0013 and the targets' setup WHEN it is replayed
-// THEN every target holds with the motion direction within 0.35 deg (measured 0.256 deg, 0.249
-//   before the lateral-acceleration gate; the pure-translation pair model 0.72 deg)
+// THEN height and pairs hold, the motion direction is within 0.35 deg (measured 0.243 deg; the
+//   pure-translation pair model 0.76) and the road normal within 0.45 deg (measured 0.330: the
+//   pitch -0.25 and roll -0.22 deg off; 0.113 against the road plane of the uncorrected scans,
+//   where it was also calibrated at 11.6 s; now it ends `calibrating`)
 TEST(RealDrive, Drive0013Accuracy) {
   VCALIB_REQUIRE_SHARED_DATA();
-  expectTargets("2011_09_26_drive_0013_sync", 0.35, true);
+  expectTargets("2011_09_26_drive_0013_sync", 0.35, 0.45, false);
 }
 
 // GIVEN drive 0001 and the targets' setup WHEN it is replayed
 // THEN height and pairs hold, the motion direction is within 1.0 deg of this drive's OXTS truth
-//   (measured 0.717 deg; but 0.05 deg from drive 0013's truth, same car, camera and day, whose
+//   (measured 0.751 deg; but 0.05 deg from drive 0013's truth, same car, camera and day, whose
 //   OXTS truth lies 0.72 deg from this drive's: see BENCHMARKS)
 TEST(RealDrive, Drive0001Accuracy) {
   VCALIB_REQUIRE_SHARED_DATA();
-  expectTargets("2011_09_26_drive_0001_sync", 1.0, false);
+  expectTargets("2011_09_26_drive_0001_sync", 1.0, std::nullopt, false);
 }
 
 // The IEKF filter against the Miksch et al. 2010 filter on both drives, same setup and run:

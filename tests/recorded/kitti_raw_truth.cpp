@@ -134,26 +134,10 @@ bool loadOxts(const fs::path& drive, KittiDriveTruth* truth, std::string* why) {
     f.yaw_rate_rad_s = v[kWu];
     f.accel_m_s2 = v[kAf];
     f.heading_rad = v[kYaw];
+    f.pitch_rad = v[kPitch];
     truth->frames.push_back(f);
   }
   if (truth->frames.empty()) return fail(why, ts_path + ": no timestamps");
-  return true;
-}
-
-bool readVelodyne(const std::string& path, std::vector<Eigen::Vector3f>* points, std::string* why) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return fail(why, path + ": cannot open");
-  std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (bytes.size() % (4 * sizeof(float)) != 0)
-    return fail(why, path + ": size " + std::to_string(bytes.size()) +
-                         " is not a multiple of 16 (x, y, z, reflectance as float32)");
-  const size_t n = bytes.size() / (4 * sizeof(float));
-  points->resize(n);
-  for (size_t i = 0; i < n; ++i) {
-    float xyzr[4];
-    std::copy_n(bytes.data() + 16 * i, 16, reinterpret_cast<char*>(xyzr));
-    (*points)[i] = Eigen::Vector3f(xyzr[0], xyzr[1], xyzr[2]);
-  }
   return true;
 }
 
@@ -174,6 +158,7 @@ bool loadLidar(const fs::path& drive, KittiDriveTruth* truth, std::string* why) 
     if (stem.empty() || *end != '\0')
       return fail(why, scan.string() + ": the file name is not a frame number");
     if (!readVelodyne(scan.string(), &points, why)) return false;
+    correctVerticalAngle(&points);
     if (!fitRoadPlane(points, *truth, &road))
       return fail(why, scan.string() + ": no road plane among the points ahead of the car");
     truth->roads.push_back(road);
@@ -203,6 +188,32 @@ constexpr int kMinInliers = 500;
 constexpr double kMaxTiltFromZ = 0.9848;  // cos 10 deg: candidate planes must be near level
 
 }  // namespace
+
+bool readVelodyne(const std::string& path, std::vector<Eigen::Vector3f>* points, std::string* why) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return fail(why, path + ": cannot open");
+  std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (bytes.size() % (4 * sizeof(float)) != 0)
+    return fail(why, path + ": size " + std::to_string(bytes.size()) +
+                         " is not a multiple of 16 (x, y, z, reflectance as float32)");
+  const size_t n = bytes.size() / (4 * sizeof(float));
+  points->resize(n);
+  for (size_t i = 0; i < n; ++i) {
+    float xyzr[4];
+    std::copy_n(bytes.data() + 16 * i, 16, reinterpret_cast<char*>(xyzr));
+    (*points)[i] = Eigen::Vector3f(xyzr[0], xyzr[1], xyzr[2]);
+  }
+  return true;
+}
+
+void correctVerticalAngle(std::vector<Eigen::Vector3f>* points) {
+  for (Eigen::Vector3f& p : *points) {
+    const Eigen::Vector3d q = p.cast<double>();
+    const Eigen::Vector3d axis = q.cross(Eigen::Vector3d::UnitZ());  // horizontal, across the ray
+    if (axis.norm() < 1e-9) continue;
+    p = (Eigen::AngleAxisd(kVerticalAngleOffsetRad, axis.normalized()) * q).cast<float>();
+  }
+}
 
 bool fitRoadPlane(const std::vector<Eigen::Vector3f>& points_velo, const KittiDriveTruth& calib,
                   KittiRoadTruth* road) {

@@ -5,9 +5,11 @@
 // ../shared/data/README.md: every calib file maps p_target = R p_source + T; IMU -> rectified
 // camera 0 is R_rect_00 R(velo_to_cam) R(imu_to_velo); the OXTS velocities vf, vl, vu are
 // earth-levelled and Rx(roll)^T Ry(pitch)^T takes them into the body (IMU) frame; the road plane
-// is a robust plane fit to the lidar points ahead of the car.
+// is a robust plane fit to the lidar points ahead of the car, after KITTI's vertical-angle
+// correction of the velodyne (correctVerticalAngle).
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -25,6 +27,7 @@ struct KittiFrameTruth {
   double yaw_rate_rad_s = 0;  ///< wu, positive turning left
   double accel_m_s2 = 0;      ///< af, forward acceleration (earth-levelled, no gravity)
   double heading_rad = 0;     ///< yaw, 0 = east, counter-clockwise
+  double pitch_rad = 0;       ///< pitch, 0 = level, positive front down
 };
 
 /// The road plane of one lidar scan, in rectified camera 0 coordinates.
@@ -52,6 +55,18 @@ struct KittiDriveTruth {
 /// folder, oxts/data/*.txt with oxts/timestamps.txt, and velodyne_points/data/*.bin when present.
 /// False with *why naming the file (and line or key) on any missing or malformed input.
 bool loadKittiDriveTruth(const std::string& drive_dir, KittiDriveTruth* truth, std::string* why);
+
+/// The points (x, y, z) of one velodyne_points/data/*.bin scan (float32 x, y, z, reflectance).
+bool readVelodyne(const std::string& path, std::vector<Eigen::Vector3f>* points, std::string* why);
+
+/// KITTI's velodyne reports every beam's elevation ~0.2 deg low (Deschaud, "IMLS-SLAM", ICRA
+/// 2018; KISS-ICP and CT-ICP apply the same 0.205 deg): the ground 25 m ahead sits ~9 cm low and a
+/// plane fitted to it tilts ~0.2 deg forward. Measured on drive 0013: the motion (OXTS and the
+/// lidar odometry alike) runs 0.18 deg above the raw road plane, 0.02 deg below the corrected one.
+constexpr double kVerticalAngleOffsetRad = 0.205 * M_PI / 180.0;
+
+/// Raises each point by kVerticalAngleOffsetRad about the horizontal axis across its ray.
+void correctVerticalAngle(std::vector<Eigen::Vector3f>* points);
 
 /// Robust plane fit (RANSAC with a fixed seed, then least-squares refits on the inliers) to the
 /// velodyne points (x, y, z) of one scan with 4 <= x <= 25 m, |y| < 4 m, |z + 1.73| < 0.3 m.

@@ -52,10 +52,22 @@ ReplayScore scoreReplay(const nlohmann::json& r, const RealDriveReference& ref, 
                             r["t_c"][2].get<double>());
   // t_c = R_e [-1, 0, 0] for forward motion: minus the direction the vehicle moves.
   s.motion_dir_err_deg = angleDeg(t_c, -ref.forward_C);
+  if (ref.forward_lidar_C) s.motion_dir_lidar_err_deg = angleDeg(t_c, -*ref.forward_lidar_C);
+  {
+    const Eigen::Vector3d a = -t_c, b = ref.forward_C;
+    std::fprintf(stderr, "MOTIONDIR horiz %+.3f vert %+.3f\n",
+                 (std::atan2(a.x(), a.z()) - std::atan2(b.x(), b.z())) * 180 / M_PI,
+                 (std::atan2(a.y(), a.z()) - std::atan2(b.y(), b.z())) * 180 / M_PI);
+  }
   if (ref.up_from_lidar) s.road_normal_err_deg = angleDeg(R.col(2), ref.up_C);
   if (r["height_m"].is_number())
     s.height_err_pct = 100.0 * (r["height_m"].get<double>() / ref.height_m - 1.0);
   s.rotation_err_deg = rotationAngleDeg(ref.R_VtoC, R);
+  const MountingAngles truth = mountingFromRotation(ref.R_VtoC);
+  const Eigen::Vector3d truth_ypr(truth.yaw_deg, truth.pitch_deg, truth.roll_deg);
+  const MountingAngles estimate = mountingFromRotation(R);
+  s.mount_err_ypr_deg =
+      Eigen::Vector3d(estimate.yaw_deg, estimate.pitch_deg, estimate.roll_deg) - truth_ypr;
   s.pairs_used = r["frame_pairs_used"].get<int64_t>();
   s.pairs_eligible = ref.eligible_pairs;
   for (const nlohmann::json& e : r["timeline"]) {
@@ -65,8 +77,6 @@ ReplayScore scoreReplay(const nlohmann::json& r, const RealDriveReference& ref, 
     }
   }
   // Coverage of the published 95% interval by the truth, from the first "calibrated" on.
-  const MountingAngles truth = mountingFromRotation(ref.R_VtoC);
-  const Eigen::Vector3d truth_ypr(truth.yaw_deg, truth.pitch_deg, truth.roll_deg);
   Eigen::Vector3d inside = Eigen::Vector3d::Zero();
   double nees_sum = 0.0;
   bool calibrated = false;

@@ -29,6 +29,9 @@ struct RealDriveReference {
   double height_m = 0;                                   ///< mean lidar height, or the fallback
   Eigen::Matrix3d R_VtoC = Eigen::Matrix3d::Identity();  ///< vcsToCamera(forward_C, up_C)
   int64_t eligible_pairs = 0;                            ///< eligiblePairs() with the limits
+  /// The mean motion direction from the lidar odometry (lidarChords), when computed: a second truth
+  /// that needs neither the IMU-to-velodyne calibration nor the INS.
+  std::optional<Eigen::Vector3d> forward_lidar_C;
 };
 
 /// The reference of a drive; `fallback_height_m` is used when it has no lidar (e.g. the lidar
@@ -45,14 +48,17 @@ std::string realDriveConfig(const RealDriveReference& ref, const std::string& me
 
 /// The scores of one result.
 struct ReplayScore {
-  std::string status;                         ///< final status
-  double motion_dir_err_deg = NAN;            ///< final t_c vs -forward_C
-  std::optional<double> road_normal_err_deg;  ///< final R_e e3 vs up_C, only with lidar
-  std::optional<double> height_err_pct;       ///< signed; none when height_m is null
-  double rotation_err_deg = NAN;              ///< final R_e vs R_VtoC (0001: up is the IMU's)
-  int64_t pairs_used = 0;                     ///< frame_pairs_used
-  int64_t pairs_eligible = 0;                 ///< RealDriveReference::eligible_pairs
-  std::optional<double> first_calibrated_s;   ///< first "calibrated" entry, s from the drive start
+  std::string status;                              ///< final status
+  double motion_dir_err_deg = NAN;                 ///< final t_c vs -forward_C
+  std::optional<double> motion_dir_lidar_err_deg;  ///< final t_c vs -forward_lidar_C
+  std::optional<double> road_normal_err_deg;       ///< final R_e e3 vs up_C, only with lidar
+  std::optional<double> height_err_pct;            ///< signed; none when height_m is null
+  double rotation_err_deg = NAN;                   ///< final R_e vs R_VtoC (0001: up is the IMU's)
+  /// Final mounting yaw, pitch and roll minus the truth's, deg (signed).
+  Eigen::Vector3d mount_err_ypr_deg = Eigen::Vector3d::Constant(NAN);
+  int64_t pairs_used = 0;                    ///< frame_pairs_used
+  int64_t pairs_eligible = 0;                ///< RealDriveReference::eligible_pairs
+  std::optional<double> first_calibrated_s;  ///< first "calibrated" entry, s from the drive start
   /// Timeline entries from the first "calibrated" on with a published uncertainty, and per axis
   /// (yaw, pitch, roll of the mounting) the fraction whose truth lies within 1.96 std_deg; the
   /// mean NEES of the three angles over them (3 for a consistent filter).
