@@ -47,13 +47,14 @@ chmod +x "$tools/dpkg-shlibdeps"
 export PATH="$tools:$PATH"
 
 step "tests under qemu-user (ctest)"
-# The default selection (docs/testing.md, "arm64"): the estimator and drivers tests (labels
-# estimator, can, devices, recorded), without the three that took 55-280 s each under qemu-user
-# (the whole selection otherwise exceeds CI's budget; the amd64 suite runs them): the IEKF's
-# 95 % bound over many noisy drives, KITTI's per-pair check and the 221-frame highway video.
+# The default selection (docs/testing.md, "arm64"): the estimator, SDK core and drivers tests
+# (labels estimator, core, can, devices, recorded), without the three that took 55-280 s each
+# under qemu-user (the whole selection otherwise exceeds CI's budget; the amd64 suite runs them):
+# the IEKF's 95 % bound over many noisy drives, KITTI's per-pair check and the 221-frame highway
+# video; and the lidar odometry of drive 0013 (11 s natively).
 slow='IekfFilter[.]NinetyFivePercentBoundCoversTheTruthOnNoisyDrives|KittiPerPair[.]MotionDirectionAndHeightMatchThePoses'
-slow+='|VideoFileSource[.]HighwayVideoHas221GreyFramesAt25Fps'
-ctest_args=(-L '^(estimator|can|devices|recorded)$' -E "^($slow)\$")
+slow+='|VideoFileSource[.]HighwayVideoHas221GreyFramesAt25Fps|LidarOdometry[.]Drive0013.*'
+ctest_args=(-L '^(estimator|core|can|devices|recorded)$' -E "^($slow)\$")
 [ -n "${VCALIB_CTEST_ARGS:-}" ] && read -r -a ctest_args <<<"$VCALIB_CTEST_ARGS"
 ctest --test-dir "$build" --output-on-failure -j"$(nproc)" "${ctest_args[@]}"
 

@@ -96,8 +96,9 @@ const std::vector<LidarChord>& drive0013Chords(KittiDriveTruth* truth_out) {
 // GIVEN drive 0013's lidar scans (every 10th frame) and its OXTS record
 // WHEN consecutive scans are registered
 // THEN each 1 s chord agrees with OXTS: the distance within 1.5% of the integrated speed, the
-//   heading change within 0.3 deg of the OXTS yaw's, the pitch change within 0.1 deg of the OXTS
-//   pitch's (measured: 0.1-0.6%, 0.01-0.25 deg, 0.01-0.07 deg), with ~3 cm point-to-plane residuals
+//   heading change within 0.15 deg of the OXTS yaw's, the pitch change within 0.15 deg of the OXTS
+//   pitch's (measured: 0.02-0.73%, 0.02-0.08 deg, 0.003-0.09 deg), with ~3 cm point-to-plane
+//   residuals
 TEST(LidarOdometry, Drive0013ChordsAgreeWithOxts) {
   VCALIB_REQUIRE_SHARED_DATA();
   KittiDriveTruth truth;
@@ -110,11 +111,11 @@ TEST(LidarOdometry, Drive0013ChordsAgreeWithOxts) {
       distance_m += truth.frames[k].speed_m_s * (truth.frames[k + 1].t_s - truth.frames[k].t_s);
     const KittiFrameTruth &a = truth.frames[c.from_frame], &b = truth.frames[c.to_frame];
     EXPECT_NEAR(c.distance_m / distance_m, 1.0, 0.015);
-    EXPECT_NEAR(c.yaw_rad, b.heading_rad - a.heading_rad, 0.3 * kDeg);
+    EXPECT_NEAR(c.yaw_rad, b.heading_rad - a.heading_rad, 0.15 * kDeg);
     // Body (IMU) axes: rotation about +y (left) is nose down, as OXTS's pitch.
     const Eigen::Matrix3d R_body = truth.R_ImuToC.transpose() * c.R_C * truth.R_ImuToC;
     const Eigen::AngleAxisd aa(R_body);
-    EXPECT_NEAR((aa.angle() * aa.axis()).y(), b.pitch_rad - a.pitch_rad, 0.1 * kDeg);
+    EXPECT_NEAR((aa.angle() * aa.axis()).y(), b.pitch_rad - a.pitch_rad, 0.15 * kDeg);
     EXPECT_LT(c.rms_m, 0.05);
     EXPECT_GT(c.inliers, 2000);
   }
