@@ -16,7 +16,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <string>
-#include <fstream>
 
 #include <opencv2/core/utility.hpp>
 
@@ -70,7 +69,9 @@ int main(int argc, char** argv) {
   } gatings[] = {{"defaults (3 deg/s, 1 m/s^2)", "", ""},
                  {"straight (0.573 deg/s, 0.5 m/s^2)",
                   "gating: {max_yaw_rate_deg_s: 0.573, max_accel_m_s2: 0.5}", ""},
-                 {"defaults, pure-translation pairs", "", ", pair_rotation: false"}};
+                 {"defaults, pure-translation pairs", "", ", pair_rotation: false"},
+                 {"defaults, pairs derotated by the vehicle's yaw rate", "",
+                  ", pair_rotation_source: vehicle"}};
   const char* methods[] = {"vcalib", "opencv-baseline"};
   const std::string scratch =
       (std::filesystem::temp_directory_path() / ("real_drive_accuracy." + std::to_string(getpid())))
@@ -98,34 +99,6 @@ int main(int argc, char** argv) {
       ref.forward_lidar_C = vcalib::test::meanChordDirection(chords);
     }
     printTruth(drive, truth, ref);
-    if (getenv("PP")) {
-      std::string cfg = vcalib::test::realDriveConfig(ref, "vcalib", "", getenv("EX") ? getenv("EX") : "");
-      cfg.replace(cfg.find("publish_rate_hz: 4"), 18, "publish_rate_hz: 30");
-      nlohmann::json result;
-      if (!vcalib::test::replayDrive(dir, cfg, scratch, &result, &why)) return 1;
-      // OXTS rates per frame (wf, wl, wu) from the files directly
-      std::vector<Eigen::Vector3d> w;
-      for (size_t k = 0; k < truth.frames.size(); ++k) {
-        char name[64]; std::snprintf(name, sizeof name, "/oxts/data/%010zu.txt", k);
-        std::ifstream in(dir + name); std::vector<double> v; for (double x; in >> x;) v.push_back(x);
-        w.emplace_back(v[20], v[21], v[22]);
-      }
-      double sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0; int n = 0; double last_t = -1;
-      for (const auto& e : result["timeline"]) {
-        const double t = e["t"].get<double>() - truth.t0_s;
-        if (e["pair_rate_deg_s"].is_null() || t == last_t) continue;
-        last_t = t;
-        size_t k = 0; while (k + 1 < truth.frames.size() && truth.frames[k + 1].t_s <= t + 0.02) ++k;
-        if (k < 1) continue;
-        const Eigen::Vector3d truthr = 0.5 * (w[k] + w[k - 1]) * 180 / M_PI;
-        const double vis = e["pair_rate_deg_s"][1].get<double>();
-        std::fprintf(stderr, "PAIR t %.2f k %zu vis r/p/y %+.2f %+.2f %+.2f oxts %+.2f %+.2f %+.2f\n", t, k, e["pair_rate_deg_s"][0].get<double>(), vis, e["pair_rate_deg_s"][2].get<double>(), truthr(0), truthr(1), truthr(2));
-        sx += truthr(1); sy += vis; sxx += truthr(1) * truthr(1); sxy += truthr(1) * vis; syy += vis * vis; ++n;
-      }
-      const double mx = sx / n, my = sy / n, slope = (sxy / n - mx * my) / (sxx / n - mx * mx);
-      std::fprintf(stderr, "PITCH n %d mean vis %+.3f oxts %+.3f slope %.3f rms diff %.3f\n", n, my, mx, slope, std::sqrt((syy - 2 * sxy + sxx) / n));
-      continue;
-    }
     for (const auto& gating : gatings) {
       for (const char* method : methods) {
         nlohmann::json result;

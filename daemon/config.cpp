@@ -112,6 +112,12 @@ void parseAll(Ctx* ctx, const YAML::Node& root, DaemonConfig* c) {
                                                             : TrackerOptions::Method::kKlt;
     m.boolean("pair_rotation", &e.measurer.motion.estimate_rotation);
     PairMotionOptions& pm = e.measurer.motion;
+    std::string rotation_source = "images";
+    m.string("pair_rotation_source", &rotation_source);
+    check(ctx, m, "pair_rotation_source",
+          rotation_source == "images" || rotation_source == "vehicle",
+          "unknown source \"" + rotation_source + "\" (images, vehicle)");
+    pm.refine_rotation = rotation_source != "vehicle";
     double tilt_deg_s = pm.prior_tilt_rate_sigma_rad_s * (180.0 / M_PI);
     m.number("pair_tilt_rate_sigma_deg_s", &tilt_deg_s);
     if (check(ctx, m, "pair_tilt_rate_sigma_deg_s", tilt_deg_s > 0.0 && tilt_deg_s <= 30.0,

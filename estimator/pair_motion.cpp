@@ -157,7 +157,7 @@ PairMotionResult estimatePairMotion(const std::vector<Eigen::Vector2d>& m_prev,
   Eigen::Vector3d omega = o.estimate_rotation ? omega_prior_c : Eigen::Vector3d::Zero();
   std::vector<Eigen::Vector2d> a(n), b(n);
   Eigen::Vector3d t = Eigen::Vector3d::Zero();  // current-frame coordinates, after a refinement
-  const int passes = o.estimate_rotation ? o.passes : 0;
+  const int passes = o.estimate_rotation && o.refine_rotation ? o.passes : 0;
   for (int pass = 0; pass <= passes; ++pass) {
     if (!omega.allFinite() || omega.norm() > o.max_rotation_rad) {
       res.rejection = "rotation_too_large";

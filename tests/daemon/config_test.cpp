@@ -101,7 +101,8 @@ vehicle:
   yaw_rate_sign: -1
 gating: {min_speed_m_s: 8, max_yaw_rate_deg_s: 1.0, max_accel_m_s2: 0.3, max_lateral_accel_m_s2: 0.6,
          max_vehicle_gap_ms: 150}
-estimator: {method: opencv-baseline, min_measurements: 100, pair_tilt_rate_sigma_deg_s: 0.5}
+estimator: {method: opencv-baseline, min_measurements: 100, pair_tilt_rate_sigma_deg_s: 0.5,
+            pair_rotation_source: vehicle}
 drift: {warning_deg: 0.8, alarm_deg: 1.5, hysteresis_deg: 0.1, reference: {yaw_deg: 0, pitch_deg: 1, roll_deg: 0}}
 output: {lcm_url: "memq://", publish_rate_hz: 10, status_channel: MY_STATUS}
 state: {directory: /var/lib/vcalib, save_interval_s: 60}
@@ -128,6 +129,7 @@ log_level: debug
   EXPECT_EQ(c.method, "opencv-baseline");
   EXPECT_EQ(c.estimator.min_measurements, 100);
   EXPECT_NEAR(c.estimator.measurer.motion.prior_tilt_rate_sigma_rad_s, 0.5 * M_PI / 180.0, 1e-12);
+  EXPECT_FALSE(c.estimator.measurer.motion.refine_rotation);
   ASSERT_TRUE(c.drift_reference.has_value());
   EXPECT_NEAR(rotationAngleDeg(*c.drift_reference, rotationFromMounting({0, 1, 0})), 0.0, 1e-9);
   EXPECT_EQ(c.output.channels.status, "MY_STATUS");
@@ -261,6 +263,8 @@ TEST(Config, EveryValueIsChecked) {
       {"estimator: {iekf: {speed_scale_std_frac: -0.01}}",
        "estimator.iekf.speed_scale_std_frac: must be in [0, 0.2]"},
       {"estimator: {iekf: {gate: 3}}", "estimator.iekf.gate: unknown key"},
+      {"estimator: {pair_rotation_source: can}",
+       "estimator.pair_rotation_source: unknown source \"can\" (images, vehicle)"},
       {"estimator: {pair_tilt_rate_sigma_deg_s: 0}",
        "estimator.pair_tilt_rate_sigma_deg_s: must be in (0, 30]"},
       {"state: {save_interval_s: 0.1}", "state.save_interval_s: must be >= 1"},

@@ -102,6 +102,28 @@ TEST(RealDrive, Drive0013Accuracy) {
   expectTargets("2011_09_26_drive_0013_sync", 0.35, 0.45, false);
 }
 
+// GIVEN drive 0013 and the targets' setup with estimator.pair_rotation_source: vehicle (each pair
+//   derotated by the vehicle's yaw rate alone, no visual refinement of its rotation)
+// WHEN it is replayed
+// THEN the motion direction and road-normal targets hold (measured 0.053 and 0.074 deg, 0.05-0.15
+//   and 0.05-0.25 from five starts) and it is calibrated before the end, but the height is only
+//   within 4% (measured +3.12%; -0.6..+3.2% from the five starts, where the refined rotation
+//   keeps it within 1%): docs/BENCHMARKS.md, "Real drives (KITTI raw)"
+TEST(RealDrive, Drive0013WithPairsDerotatedByTheVehicleYawRate) {
+  VCALIB_REQUIRE_SHARED_DATA();
+  const DriveRun run = replayScored("2011_09_26_drive_0013_sync", "vcalib", kTargetGating,
+                                    ", pair_rotation_source: vehicle");
+  const ReplayScore& s = run.score;
+  EXPECT_LE(s.motion_dir_err_deg, 0.2);
+  ASSERT_TRUE(s.road_normal_err_deg.has_value());
+  EXPECT_LE(*s.road_normal_err_deg, 0.25);
+  ASSERT_TRUE(s.height_err_pct.has_value());
+  EXPECT_LE(std::abs(*s.height_err_pct), 4.0);
+  EXPECT_GE(s.pairs_used, 0.8 * static_cast<double>(s.pairs_eligible));
+  ASSERT_TRUE(s.first_calibrated_s.has_value());
+  EXPECT_LT(*s.first_calibrated_s, durationS(run.truth));
+}
+
 // GIVEN drive 0001 and the targets' setup WHEN it is replayed
 // THEN height and pairs hold, the motion direction is within 1.0 deg of this drive's OXTS truth
 //   (measured 0.751 deg; but 0.05 deg from drive 0013's truth, same car, camera and day, whose

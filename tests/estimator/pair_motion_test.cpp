@@ -112,6 +112,41 @@ TEST(PairMotion, NoiseFreeRecoversRotationAndDirectionForEveryMounting) {
   }
 }
 
+// GIVEN noise-free tracks of front-camera pairs that turn by 0.2 deg about the vehicle's up axis
+//   (the prior knows it), once without and once with 0.1 deg of pitch on top
+// WHEN estimated with refine_rotation off (the vehicle's yaw rate alone derotates the pair)
+// THEN the rotation is the prior's exactly; without pitch the mid-frame direction is exact (1e-6
+//   deg), with it the unmodelled pitch moves the direction by more than 0.05 deg, which the
+//   refined rotation recovers to 0.03 deg
+TEST(PairMotion, WithoutRefinementThePriorAloneDerotates) {
+  std::mt19937_64 rng(13);
+  PairMotionOptions prior_only;
+  prior_only.refine_rotation = false;
+  for (int trial = 0; trial < 5; ++trial) {
+    const test::SyntheticMount mnt = test::randomMount(rng, 0, 5);
+    const Eigen::Vector3d up = mnt.R_VtoC.col(2);
+    const Eigen::Vector3d yaw = 0.2 * kDeg * up;
+    for (const double pitch_deg : {0.0, 0.1}) {
+      const Eigen::Vector3d w = yaw + pitch_deg * kDeg * mnt.R_VtoC.col(1);
+      const RotatedPair s = scene(rng, mnt, w);
+      const Eigen::Vector3d truth = midFrameDirection(mnt.R_VtoC.col(0), w);
+      const PairMotionResult p = estimatePairMotion(s.m_prev, s.m_cur, kFocal, yaw, up, kDt,
+                                                    -mnt.R_VtoC.col(0), prior_only);
+      ASSERT_TRUE(p.ok) << p.rejection;
+      EXPECT_EQ(p.omega_c, yaw);
+      if (pitch_deg == 0.0) {
+        EXPECT_LT(angleDeg(p.translation.t_c, truth), 1e-6);
+        continue;
+      }
+      EXPECT_GT(angleDeg(p.translation.t_c, truth), 0.05);
+      const PairMotionResult r =
+          estimatePairMotion(s.m_prev, s.m_cur, kFocal, yaw, up, kDt, -mnt.R_VtoC.col(0), {});
+      ASSERT_TRUE(r.ok) << r.rejection;
+      EXPECT_LT(angleDeg(r.translation.t_c, truth), 0.03);
+    }
+  }
+}
+
 // GIVEN 0.3 px track noise and 25% gross mismatches on front cameras pitching by 0.1 deg
 // WHEN estimated from a yaw-only prior, and with the pure-translation model
 // THEN every mismatch more than 3 px off its true epipolar line is an outlier; the median

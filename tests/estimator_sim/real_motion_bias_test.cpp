@@ -30,11 +30,13 @@ double correlation(const std::vector<double>& a, const std::vector<double>& b) {
 }
 
 /// Measurer options that let curve pairs through (the daemon's gate is separate), with the pair
-/// rotation estimated (today's estimator) or not (Miksch et al.'s (2010) pure-translation model).
-MeasurerOptions curvesAllowed(bool pair_rotation) {
+/// rotation estimated (today's estimator) or not (Miksch et al.'s (2010) pure-translation model);
+/// `refine` false: derotated by the CAN yaw rate alone (estimator.pair_rotation_source: vehicle).
+MeasurerOptions curvesAllowed(bool pair_rotation, bool refine = true) {
   MeasurerOptions o;
   o.max_yaw_rate_rad_s = 0.1;  // 5.7 deg/s: every pair of the "real" drive
   o.motion.estimate_rotation = pair_rotation;
+  o.motion.refine_rotation = refine;
   return o;
 }
 
@@ -110,7 +112,7 @@ TEST(RealMotionBias, PairTranslationErrorFollowsTheBodyRotationUnlessEstimated) 
 
 /// Final rotation error (deg) of the calibrator fed every pair of the drive, curves allowed,
 /// from an initial guess 2 deg off in every angle and 10% off in height.
-double finalRotationErrorDeg(const test::RenderedDrive& d, bool pair_rotation,
+double finalRotationErrorDeg(const test::RenderedDrive& d, bool pair_rotation, bool refine,
                              std::string* status) {
   const sim::Scenario& sc = d.simulator().scenario();
   Mounting nominal = sc.mounting;
@@ -119,7 +121,7 @@ double finalRotationErrorDeg(const test::RenderedDrive& d, bool pair_rotation,
   nominal.angles.roll_deg += 2.0;
   nominal.height_m *= 1.1;
   CalibratorOptions options;
-  options.measurer = curvesAllowed(pair_rotation);
+  options.measurer = curvesAllowed(pair_rotation, refine);
   auto cal = makeCalibrator(sc.camera, nominal, options);
   if (!cal) return NAN;
   for (size_t i = 0; i < d.pairs(); ++i)
@@ -130,23 +132,32 @@ double finalRotationErrorDeg(const test::RenderedDrive& d, bool pair_rotation,
 
 // GIVEN 8 s of the "real" drive and of the calm front drive (320x240)
 // WHEN the calibrator is fed every pair (curves allowed in the measurer), with the pure-translation
-// pair model and with the rotation-aware one
-// THEN both end near the truth on the calm drive (< 0.2 deg); on the real drive the
+// pair model, with the rotation-aware one, and with the pair derotated by the CAN yaw rate alone
+// THEN all end near the truth on the calm drive (< 0.2 deg); on the real drive the
 // pure-translation model ends clearly further (the bias seen on KITTI: 0.4-0.5 deg there), the
-// rotation-aware one within the calm drive's bound
+// two others within the calm drive's bound (measured 0.196 and 0.178 deg; calm 0.063, 0.088):
+// on this simulator the yaw is what the pure-translation model misses, the body pitch and roll
+// average out
 TEST(RealMotionBias, CalibratorIsBiasedOnRealMotionUnlessThePairRotationIsEstimated) {
   const test::RenderedDrive real_drive(sim::scenarioByName("real", 320, 240), 60, 241);
   const test::RenderedDrive calm_drive(sim::scenarioByName("front", 320, 240), 60, 241);
-  for (const bool pair_rotation : {false, true}) {
-    SCOPED_TRACE(pair_rotation ? "rotation-aware" : "pure translation");
+  const struct {
+    const char* name;
+    bool pair_rotation, refine;
+  } models[] = {{"pure translation", false, true},
+                {"rotation-aware", true, true},
+                {"derotated by the CAN yaw", true, false}};
+  for (const auto& model : models) {
+    SCOPED_TRACE(model.name);
     std::string real_status, calm_status;
-    const double real = finalRotationErrorDeg(real_drive, pair_rotation, &real_status);
-    const double calm = finalRotationErrorDeg(calm_drive, pair_rotation, &calm_status);
+    const double real =
+        finalRotationErrorDeg(real_drive, model.pair_rotation, model.refine, &real_status);
+    const double calm =
+        finalRotationErrorDeg(calm_drive, model.pair_rotation, model.refine, &calm_status);
     std::printf("%s: final rotation error: real %.3f deg (%s), calm front %.3f deg (%s)\n",
-                pair_rotation ? "rotation-aware" : "pure translation", real, real_status.c_str(),
-                calm, calm_status.c_str());
+                model.name, real, real_status.c_str(), calm, calm_status.c_str());
     EXPECT_LT(calm, 0.2);
-    if (!pair_rotation) {
+    if (!model.pair_rotation) {
       EXPECT_GT(real, 2.0 * calm);
       EXPECT_GT(real, 0.1);
     } else {

@@ -15,8 +15,13 @@ namespace vcalib {
 struct PairMotionOptions {
   TranslationOptions translation;  ///< 2-point RANSAC on derotated tracks, sign, conditioning
   bool estimate_rotation = true;   ///< false: the pure-translation model of Miksch et al. 2010
-  int passes = 2;                  ///< derotate -> RANSAC -> joint refinement, repeated
-  int refine_iterations = 6;       ///< Gauss-Newton steps per pass
+  /// false: the pair is derotated by the prior alone (the vehicle's yaw rate about the up axis);
+  /// the images refine neither its yaw nor its pitch and roll, which stay in the translation as
+  /// noise. On KITTI drive 0013 this ends 0.05-0.15 deg from the true motion direction where the
+  /// refined rotation ends 0.23-0.27 (docs/BENCHMARKS.md, "Real drives (KITTI raw)").
+  bool refine_rotation = true;
+  int passes = 2;             ///< derotate -> RANSAC -> joint refinement, repeated
+  int refine_iterations = 6;  ///< Gauss-Newton steps per pass
   /// Prior on the rotation about the vehicle's up axis: the CAN yaw rate times the interval,
   /// with this 1-sigma rate error (rad/s, times the interval per pair): yaw-rate noise and a few
   /// tens of ms of time offset in a changing curve.
