@@ -115,9 +115,8 @@ int main(int argc, char** argv) {
         char row[512];
         std::snprintf(
             row, sizeof row,
-            "| %s | %s | %s | %s | %.3f | %s | %s | %s | %.3f | %+.3f / %+.3f / %+.3f | %lld / "
-            "%lld | "
-            "%s | %.0f |\n",
+            "| %s | %s | %s | %s | %.3f | %s | %s | %s | %.3f | %+.3f / %+.3f / %+.3f "
+            "| %lld / %lld | %s | %.0f |\n",
             drive + 11, gating.name, method, s.status.c_str(), s.motion_dir_err_deg,
             number(s.motion_dir_lidar_err_deg, "%.3f").c_str(),
             number(s.road_normal_err_deg, "%.3f").c_str(),
@@ -135,10 +134,9 @@ int main(int argc, char** argv) {
   }
   std::filesystem::remove_all(scratch);
   std::printf(
-      "\n| drive | gating | method | status | motion dir err (deg) | vs lidar odometry (deg) | "
-      "road normal err (deg) | "
-      "height err (%%) | R_e err (deg) | yaw / pitch / roll err (deg) | pairs used / eligible | "
-      "first calibrated (s) | wall (s) "
+      "\n| drive | gating | method | status | motion dir err (deg) | vs lidar odometry (deg) "
+      "| road normal err (deg) | height err (%%) | R_e err (deg) | yaw / pitch / roll err (deg) "
+      "| pairs used / eligible | first calibrated (s) | wall (s) "
       "|\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n%s\nRejections:\n%s",
       rows.c_str(), rejections.c_str());
   return 0;

@@ -166,10 +166,9 @@ PairMeasurement PairMeasurer::Impl::measure(const Frame& prev, const Frame& cur,
   }
   if (!pm.ok) return reject(pm.rejection);
   out.t_c = tr.t_c;
-  if (o.motion.estimate_rotation && o.motion.refine_rotation) {  // a rotation the images saw
-    out.omega_c = pm.omega_c;
-    if (dt_s > 0) out.rate_v_rad_s = -R_prior_VtoC.transpose() * pm.omega_c / dt_s;
-  }
+  out.omega_c = pm.omega_seen_c;  // the rotation the images saw
+  if (pm.omega_seen_c && dt_s > 0)
+    out.rate_v_rad_s = -R_prior_VtoC.transpose() * *pm.omega_seen_c / dt_s;
 
   // 3. Rectification around the motion direction, road ROI from the prior.
   const Eigen::Vector3d r1_rect =

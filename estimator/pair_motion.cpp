@@ -157,9 +157,14 @@ PairMotionResult estimatePairMotion(const std::vector<Eigen::Vector2d>& m_prev,
   Eigen::Vector3d omega = o.estimate_rotation ? omega_prior_c : Eigen::Vector3d::Zero();
   std::vector<Eigen::Vector2d> a(n), b(n);
   Eigen::Vector3d t = Eigen::Vector3d::Zero();  // current-frame coordinates, after a refinement
-  const int passes = o.estimate_rotation && o.refine_rotation ? o.passes : 0;
+  const int passes = o.estimate_rotation ? o.passes : 0;
+  // Without refine_rotation the result is the first pass (derotated by the prior), and the later
+  // passes only measure the rotation; one of them failing leaves it unmeasured.
+  PairMotionResult first;
+  const bool keep_first = !o.refine_rotation;
   for (int pass = 0; pass <= passes; ++pass) {
     if (!omega.allFinite() || omega.norm() > o.max_rotation_rad) {
+      if (pass > 0 && keep_first) return first;
       res.rejection = "rotation_too_large";
       return res;
     }
@@ -179,8 +184,13 @@ PairMotionResult estimatePairMotion(const std::vector<Eigen::Vector2d>& m_prev,
     res.omega_c = omega;
     res.R_half = R_half;
     if (!res.translation.ok) {
+      if (pass > 0 && keep_first) return first;
       res.rejection = res.translation.rejection;
       return res;
+    }
+    if (pass == 0 && keep_first) {
+      first = res;
+      first.ok = true;
     }
     if (pass == passes) break;
     std::vector<int> use;
@@ -188,6 +198,11 @@ PairMotionResult estimatePairMotion(const std::vector<Eigen::Vector2d>& m_prev,
       if (res.translation.inlier[i]) use.push_back(static_cast<int>(i));
     t = R_half * res.translation.t_c;
     refineJoint(m_prev, m_cur, use, focal_px, omega_prior_c, prior_info, gate, o, &omega, &t);
+  }
+  if (o.estimate_rotation) res.omega_seen_c = res.omega_c;
+  if (keep_first) {
+    first.omega_seen_c = res.omega_seen_c;
+    return first;
   }
   res.ok = true;
   return res;

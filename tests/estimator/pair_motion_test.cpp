@@ -115,9 +115,10 @@ TEST(PairMotion, NoiseFreeRecoversRotationAndDirectionForEveryMounting) {
 // GIVEN noise-free tracks of front-camera pairs that turn by 0.2 deg about the vehicle's up axis
 //   (the prior knows it), once without and once with 0.1 deg of pitch on top
 // WHEN estimated with refine_rotation off (the vehicle's yaw rate alone derotates the pair)
-// THEN the rotation is the prior's exactly; without pitch the mid-frame direction is exact (1e-6
-//   deg), with it the unmodelled pitch moves the direction by more than 0.05 deg, which the
-//   refined rotation recovers to 0.03 deg
+// THEN the pair is derotated by the prior's rotation exactly, and the images' rotation is still
+//   measured (within 0.03 deg); without pitch the mid-frame direction is exact (1e-6 deg), with
+//   it the unmodelled pitch moves the direction by more than 0.05 deg, which the refined
+//   rotation recovers to 0.03 deg
 TEST(PairMotion, WithoutRefinementThePriorAloneDerotates) {
   std::mt19937_64 rng(13);
   PairMotionOptions prior_only;
@@ -134,6 +135,8 @@ TEST(PairMotion, WithoutRefinementThePriorAloneDerotates) {
                                                     -mnt.R_VtoC.col(0), prior_only);
       ASSERT_TRUE(p.ok) << p.rejection;
       EXPECT_EQ(p.omega_c, yaw);
+      ASSERT_TRUE(p.omega_seen_c.has_value());  // measured beside, as the refinement gives it
+      EXPECT_LT((*p.omega_seen_c - w).norm() / kDeg, 0.03);
       if (pitch_deg == 0.0) {
         EXPECT_LT(angleDeg(p.translation.t_c, truth), 1e-6);
         continue;

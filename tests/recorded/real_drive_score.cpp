@@ -53,12 +53,6 @@ ReplayScore scoreReplay(const nlohmann::json& r, const RealDriveReference& ref, 
   // t_c = R_e [-1, 0, 0] for forward motion: minus the direction the vehicle moves.
   s.motion_dir_err_deg = angleDeg(t_c, -ref.forward_C);
   if (ref.forward_lidar_C) s.motion_dir_lidar_err_deg = angleDeg(t_c, -*ref.forward_lidar_C);
-  {
-    const Eigen::Vector3d a = -t_c, b = ref.forward_C;
-    std::fprintf(stderr, "MOTIONDIR horiz %+.3f vert %+.3f\n",
-                 (std::atan2(a.x(), a.z()) - std::atan2(b.x(), b.z())) * 180 / M_PI,
-                 (std::atan2(a.y(), a.z()) - std::atan2(b.y(), b.z())) * 180 / M_PI);
-  }
   if (ref.up_from_lidar) s.road_normal_err_deg = angleDeg(R.col(2), ref.up_C);
   if (r["height_m"].is_number())
     s.height_err_pct = 100.0 * (r["height_m"].get<double>() / ref.height_m - 1.0);

@@ -29,7 +29,7 @@ struct PairMeasurement {
   Eigen::Vector3d t_c = Eigen::Vector3d::Zero();  ///< unit motion direction, camera (mid) frame
   /// Camera rotation between the frames as the images measured it, M_cur = Exp(omega_c) M_prev +
   /// s t (valid from the epipolar stage on, i.e. also when a later stage rejects the pair; empty
-  /// when the images did not measure it: the pure-translation model, or refine_rotation off).
+  /// for the pure-translation model: PairMotionResult::omega_seen_c).
   std::optional<Eigen::Vector3d> omega_c;
   /// The same as body rates about VCS x, y, z (roll, pitch, yaw rate), rad/s, through the prior.
   Eigen::Vector3d rate_v_rad_s = Eigen::Vector3d::Zero();

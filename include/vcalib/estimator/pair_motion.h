@@ -2,6 +2,7 @@
 // direction (2 DoF) from tracks, with the CAN yaw rate as prior (docs/estimator.md, section 2).
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -16,9 +17,10 @@ struct PairMotionOptions {
   TranslationOptions translation;  ///< 2-point RANSAC on derotated tracks, sign, conditioning
   bool estimate_rotation = true;   ///< false: the pure-translation model of Miksch et al. 2010
   /// false: the pair is derotated by the prior alone (the vehicle's yaw rate about the up axis);
-  /// the images refine neither its yaw nor its pitch and roll, which stay in the translation as
-  /// noise. On KITTI drive 0013 this ends 0.05-0.15 deg from the true motion direction where the
-  /// refined rotation ends 0.23-0.27 (docs/BENCHMARKS.md, "Real drives (KITTI raw)").
+  /// the rotation the images give is still estimated (PairMotionResult::omega_seen_c) but not
+  /// used, so body pitch and roll stay in the translation as noise. On KITTI drive 0013 this ends
+  /// 0.05-0.15 deg from the true motion direction where the refined rotation ends 0.23-0.27
+  /// (docs/BENCHMARKS.md, "Real drives (KITTI raw)").
   bool refine_rotation = true;
   int passes = 2;             ///< derotate -> RANSAC -> joint refinement, repeated
   int refine_iterations = 6;  ///< Gauss-Newton steps per pass
@@ -40,8 +42,13 @@ struct PairMotionOptions {
 struct PairMotionResult {
   bool ok = false;
   std::string rejection;  ///< snake_case reason when !ok
-  /// Rotation vector of the pair: M_cur = Exp(omega_c) M_prev + s t (camera coordinates).
+  /// Rotation vector the pair is derotated by: M_cur = Exp(omega_c) M_prev + s t (camera
+  /// coordinates).
   Eigen::Vector3d omega_c = Eigen::Vector3d::Zero();
+  /// The rotation the tracks give (the refinement's result): omega_c, or with refine_rotation off
+  /// the rotation measured beside the prior's; empty for the pure-translation model, or when the
+  /// refinement failed where the prior's derotation did not.
+  std::optional<Eigen::Vector3d> omega_seen_c;
   /// Exp(omega_c / 2): rays of the previous frame map to the mid frame by R_half, rays of the
   /// current frame by R_half^T; between the two derotated frames the motion is a translation.
   Eigen::Matrix3d R_half = Eigen::Matrix3d::Identity();
