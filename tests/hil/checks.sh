@@ -238,11 +238,17 @@ check_sigterm_restore() {
   local t0 t1 rc
   t0=$(now_us); kill -TERM "$daemon_pid"; wait "$daemon_pid"; rc=$?; t1=$(now_us)
   local ms=$(( (t1 - t0) / 1000 )); echo "SIGTERM -> exit $rc in $ms ms"
-  grep -E 'processing still busy|stopped in' "$work/vcalibd.log" | tail -n 1 | sed 's/^/vcalibd: /' 
+  local stop; stop=$(grep -E 'processing still busy|stopped in' "$work/vcalibd.log" | tail -n 1)
+  echo "vcalibd: $stop"
+  # The daemon's own stop (signal taken -> state saved, published, closed) within its 1 s budget;
+  # the whole kill -> exit within 2 s, which adds the signal's wait for the main loop and the
+  # kernel's teardown of the process (1.7 s once under this emulated CPU with a 403 ms stop).
+  local stop_ms; stop_ms=$(echo "$stop" | sed -n 's/.*\(stopped in \|without waiting (\)\([0-9]*\) ms.*/\2/p')
   local f="$state_dir/hil.state.json" m
   m=$(stat -c '%.6Y' "$f" 2>/dev/null | tr -d .); echo "state file $f written $(( (${m:-0} - t0) / 1000 )) ms after the signal"
   local exit_ok=0  # the restart below runs either way, so that the next check has a daemon
-  [ "$rc" -eq 0 ] && [ "$ms" -le 1000 ] && [ -n "$m" ] && [ "$m" -ge "$t0" ] || exit_ok=1
+  [ "$rc" -eq 0 ] && [ -n "$stop_ms" ] && [ "$stop_ms" -le 1000 ] && [ "$ms" -le 2000 ] &&
+    [ -n "$m" ] && [ "$m" -ge "$t0" ] || exit_ok=1
   local t2; t2=$(now_us)
   start_daemon
   wait_for 60 tl_has E "$t2" || { echo "no message after the restart"; tail -5 "$work/vcalibd.log"; return 1; }
