@@ -66,19 +66,19 @@ int main(int argc, char** argv) {
     const char* name;
     const char* yaml;       // appended to the configuration
     const char* estimator;  // appended to its estimator keys
-  } gatings[] = {{"defaults (3 deg/s, 1 m/s^2)", "", ""},
-                 {"straight (0.573 deg/s, 0.5 m/s^2)",
-                  "gating: {max_yaw_rate_deg_s: 0.573, max_accel_m_s2: 0.5}", ""},
-                 {"defaults, pure-translation pairs", "", ", pair_rotation: false"},
-                 {"defaults, pairs derotated by the vehicle's yaw rate", "",
-                  ", pair_rotation_source: vehicle"}};
+  } gatings[] = {
+      {"defaults (3 deg/s, 1 m/s^2)", "", ""},
+      {"straight (0.573 deg/s, 0.5 m/s^2)",
+       "gating: {max_yaw_rate_deg_s: 0.573, max_accel_m_s2: 0.5}", ""},
+      {"defaults, pure-translation pairs", "", ", pair_rotation: false"},
+      {"defaults, pair rotation refined by the images", "", ", pair_rotation_source: images"}};
   const char* methods[] = {"vcalib", "opencv-baseline"};
   const std::string scratch =
       (std::filesystem::temp_directory_path() / ("real_drive_accuracy." + std::to_string(getpid())))
           .string();
   std::filesystem::create_directories(scratch);
 
-  std::string rows, rejections;
+  std::string rows, rejections, start_rows;
   double fallback_height_m = NAN;  // drive 0013's lidar height, for 0001 (no lidar)
   for (const char* drive : drives) {
     const std::string dir = date_dir + "/" + drive;
@@ -131,6 +131,29 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "%s", row);
       }
     }
+    // vcalib from each of the five starts, with the default pair rotation source and the images'.
+    for (const vcalib::test::ReplayStart& start : vcalib::test::kReplayStarts) {
+      std::string cells;
+      for (const char* source : {"", ", pair_rotation_source: images"}) {
+        nlohmann::json result;
+        if (!vcalib::test::replayDrive(
+                dir, vcalib::test::realDriveConfig(ref, "vcalib", "", source, start), scratch,
+                &result, &why)) {
+          std::fprintf(stderr, "real_drive_accuracy: %s\n", why.c_str());
+          return 1;
+        }
+        const ReplayScore s = vcalib::test::scoreReplay(result, ref, truth.t0_s);
+        cells += " | " + number(s.motion_dir_err_deg, "%.3f") + " / " +
+                 number(s.road_normal_err_deg, "%.3f") + " / " +
+                 number(s.height_err_pct, "%+.2f%%") + " / " +
+                 (s.first_calibrated_s ? number(s.first_calibrated_s, "%.1f s") : "never");
+      }
+      char row[512];
+      std::snprintf(row, sizeof row, "| %s | %+.0f deg, x%.2f%s |\n", drive + 11,
+                    start.angle_off_deg, start.height_factor, cells.c_str());
+      start_rows += row;
+      std::fprintf(stderr, "%s", row);
+    }
   }
   std::filesystem::remove_all(scratch);
   std::printf(
@@ -139,5 +162,10 @@ int main(int argc, char** argv) {
       "| pairs used / eligible | first calibrated (s) | wall (s) "
       "|\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n%s\nRejections:\n%s",
       rows.c_str(), rejections.c_str());
+  std::printf(
+      "\nFrom five starts (defaults), motion dir / road normal / height err / first calibrated:\n\n"
+      "| drive | start (each angle, height) | vcalib (pair rotation: vehicle, the default) "
+      "| pair rotation refined by the images |\n|---|---|---|---|\n%s",
+      start_rows.c_str());
   return 0;
 }

@@ -112,7 +112,7 @@ void parseAll(Ctx* ctx, const YAML::Node& root, DaemonConfig* c) {
                                                             : TrackerOptions::Method::kKlt;
     m.boolean("pair_rotation", &e.measurer.motion.estimate_rotation);
     PairMotionOptions& pm = e.measurer.motion;
-    std::string rotation_source = "images";
+    std::string rotation_source = pm.refine_rotation ? "images" : "vehicle";
     m.string("pair_rotation_source", &rotation_source);
     check(ctx, m, "pair_rotation_source",
           rotation_source == "images" || rotation_source == "vehicle",

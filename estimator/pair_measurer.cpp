@@ -150,8 +150,11 @@ PairMeasurement PairMeasurer::Impl::measure(const Frame& prev, const Frame& cur,
   }
 
   // 2. Rotation and motion direction (eq. 15 after derotation, docs/estimator.md section 2).
+  // Without vehicle data there is no yaw rate to derotate by: the images' rotation is used.
+  PairMotionOptions motion_options = o.motion;
+  motion_options.refine_rotation = o.motion.refine_rotation || !motion.speed_known;
   const PairMotionResult pm =
-      estimatePairMotion(m0, m1, focal, omega_prior, r3_prior, dt_s, -r1_prior, o.motion);
+      estimatePairMotion(m0, m1, focal, omega_prior, r3_prior, dt_s, -r1_prior, motion_options);
   const TranslationResult& tr = pm.translation;
   out.epipolar_tracks = static_cast<int>(m0.size());
   out.epipolar_inliers = tr.inliers;
@@ -201,9 +204,9 @@ PairMeasurement PairMeasurer::Impl::measure(const Frame& prev, const Frame& cur,
       matchRoadFeatures(rect_prev, rect_cur, maps.valid, pred, o.disparity, &dstats);
   std::vector<Eigen::Vector3d> ray0(matches.size()), ray1(matches.size());
   for (size_t i = 0; i < matches.size(); ++i) {
-    // Derotated into the mid frame, where the pair's motion is the translation t_c.
-    ray0[i] = pm.R_half * V.ray(matches[i].x, matches[i].y);
-    ray1[i] = pm.R_half.transpose() * V.ray(matches[i].x + matches[i].d, matches[i].y);
+    // Derotated into the mid frame, where the pair's motion is the translation road_t_c.
+    ray0[i] = pm.road_R_half * V.ray(matches[i].x, matches[i].y);
+    ray1[i] = pm.road_R_half.transpose() * V.ray(matches[i].x + matches[i].d, matches[i].y);
   }
   if (diag) {
     diag->stage_ms[2] = msSince(t0);
@@ -212,14 +215,14 @@ PairMeasurement PairMeasurer::Impl::measure(const Frame& prev, const Frame& cur,
 
   // 5. Rotation and theta from the road features (eq. 26-40), height (eq. 32).
   const RoadRotationResult rr =
-      estimateRoadRotation(tr.t_c, V.R_T.col(2), ray0, ray1, V.f, o.rotation);
+      estimateRoadRotation(pm.road_t_c, V.R_T.col(2), ray0, ray1, V.f, o.rotation);
   out.road_features = rr.features;
   out.road_inliers = rr.inliers;
   if (diag) {
     for (size_t i = 0; i < matches.size(); ++i) {
       Eigen::Vector2d a, b;
-      if (!cam.projectPoint(pm.R_half.transpose() * ray0[i], &a) ||
-          !cam.projectPoint(pm.R_half * ray1[i], &b))
+      if (!cam.projectPoint(pm.road_R_half.transpose() * ray0[i], &a) ||
+          !cam.projectPoint(pm.road_R_half * ray1[i], &b))
         continue;
       diag->road_prev_px.push_back(a);
       diag->road_cur_px.push_back(b);
@@ -228,13 +231,19 @@ PairMeasurement PairMeasurer::Impl::measure(const Frame& prev, const Frame& cur,
     diag->stage_ms[3] = msSince(t0);
   }
   if (!rr.ok) return reject(rr.rejection);
-  out.R_VtoC = rr.R_VtoC;
+  // The road's normal about the pair's motion direction (the same as the road stage's unless the
+  // road stage was derotated differently: pair_rotation_source vehicle).
+  const std::optional<Eigen::Matrix3d> R_VtoC = motionAlignedFrame(tr.t_c, rr.R_VtoC.col(2));
+  if (!R_VtoC) return reject("rotation_degenerate");
+  out.R_VtoC = *R_VtoC;
   out.theta = rr.theta;
   out.residual_px = rr.residual_px;
   im.last_theta = rr.theta;
   if (motion.speed_known) out.height_m = heightFromTheta(motion.distance_m, rr.theta);
   PairFeatures& pf = out.features;
-  pf.R_half = pm.R_half;
+  // The feature-level filter relinearises the whole pair about one derotation: the road stage's
+  // (with the tracks derotated by the vehicle's yaw alone its road model misses the body pitch).
+  pf.R_half = pm.road_R_half;
   pf.focal_px = focal;
   for (size_t i = 0; i < m0.size(); ++i)
     if (tr.inlier[i]) {

@@ -158,8 +158,9 @@ PairMotionResult estimatePairMotion(const std::vector<Eigen::Vector2d>& m_prev,
   std::vector<Eigen::Vector2d> a(n), b(n);
   Eigen::Vector3d t = Eigen::Vector3d::Zero();  // current-frame coordinates, after a refinement
   const int passes = o.estimate_rotation ? o.passes : 0;
-  // Without refine_rotation the result is the first pass (derotated by the prior), and the later
-  // passes only measure the rotation; one of them failing leaves it unmeasured.
+  // Without refine_rotation the result is the first pass (derotated by the prior), the later
+  // passes only measure the rotation, and the last one derotates by the measured tilt with the
+  // prior's yaw for the road stage; one of them failing leaves the rotation unmeasured.
   PairMotionResult first;
   const bool keep_first = !o.refine_rotation;
   for (int pass = 0; pass <= passes; ++pass) {
@@ -168,8 +169,12 @@ PairMotionResult estimatePairMotion(const std::vector<Eigen::Vector2d>& m_prev,
       res.rejection = "rotation_too_large";
       return res;
     }
+    const Eigen::Vector3d omega_pass =
+        keep_first && pass > 0 && pass == passes
+            ? Eigen::Vector3d(omega - u * u.dot(omega - omega_prior_c))
+            : omega;
     // Derotate both frames halfway: between a and b the motion is a pure translation.
-    const Eigen::Matrix3d R_half = rotationExp(0.5 * omega);
+    const Eigen::Matrix3d R_half = rotationExp(0.5 * omega_pass);
     const Eigen::Matrix3d R_half_t = R_half.transpose();
     for (size_t i = 0; i < n; ++i) {
       const Eigen::Vector3d p = R_half * Eigen::Vector3d(m_prev[i].x(), m_prev[i].y(), 1.0);
@@ -181,8 +186,10 @@ PairMotionResult estimatePairMotion(const std::vector<Eigen::Vector2d>& m_prev,
     res.translation = pass == 0
                           ? estimateTranslation(a, b, focal_px, t_hint, o.translation)
                           : refineTranslation(a, b, focal_px, R_half_t * t, t_hint, o.translation);
-    res.omega_c = omega;
+    res.omega_c = omega_pass;
     res.R_half = R_half;
+    res.road_R_half = R_half;
+    res.road_t_c = res.translation.t_c;
     if (!res.translation.ok) {
       if (pass > 0 && keep_first) return first;
       res.rejection = res.translation.rejection;
@@ -199,9 +206,11 @@ PairMotionResult estimatePairMotion(const std::vector<Eigen::Vector2d>& m_prev,
     t = R_half * res.translation.t_c;
     refineJoint(m_prev, m_cur, use, focal_px, omega_prior_c, prior_info, gate, o, &omega, &t);
   }
-  if (o.estimate_rotation) res.omega_seen_c = res.omega_c;
+  if (o.estimate_rotation) res.omega_seen_c = omega;
   if (keep_first) {
     first.omega_seen_c = res.omega_seen_c;
+    first.road_R_half = res.road_R_half;
+    first.road_t_c = res.road_t_c;
     return first;
   }
   res.ok = true;

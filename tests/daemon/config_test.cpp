@@ -45,6 +45,8 @@ TEST(Config, MinimalSimConfigGetsDefaults) {
   EXPECT_FALSE(c.drift_reference.has_value());
   EXPECT_EQ(c.method, "vcalib");
   EXPECT_TRUE(c.gating.require_vehicle);
+  // pair_rotation_source: vehicle (docs/configuration.md).
+  EXPECT_FALSE(c.estimator.measurer.motion.refine_rotation);
 }
 
 // GIVEN no vehicle time offset and no wait configured, then both set
@@ -102,7 +104,7 @@ vehicle:
 gating: {min_speed_m_s: 8, max_yaw_rate_deg_s: 1.0, max_accel_m_s2: 0.3, max_lateral_accel_m_s2: 0.6,
          max_vehicle_gap_ms: 150}
 estimator: {method: opencv-baseline, min_measurements: 100, pair_tilt_rate_sigma_deg_s: 0.5,
-            pair_rotation_source: vehicle}
+            pair_rotation_source: images}
 drift: {warning_deg: 0.8, alarm_deg: 1.5, hysteresis_deg: 0.1, reference: {yaw_deg: 0, pitch_deg: 1, roll_deg: 0}}
 output: {lcm_url: "memq://", publish_rate_hz: 10, status_channel: MY_STATUS}
 state: {directory: /var/lib/vcalib, save_interval_s: 60}
@@ -129,7 +131,7 @@ log_level: debug
   EXPECT_EQ(c.method, "opencv-baseline");
   EXPECT_EQ(c.estimator.min_measurements, 100);
   EXPECT_NEAR(c.estimator.measurer.motion.prior_tilt_rate_sigma_rad_s, 0.5 * M_PI / 180.0, 1e-12);
-  EXPECT_FALSE(c.estimator.measurer.motion.refine_rotation);
+  EXPECT_TRUE(c.estimator.measurer.motion.refine_rotation);
   ASSERT_TRUE(c.drift_reference.has_value());
   EXPECT_NEAR(rotationAngleDeg(*c.drift_reference, rotationFromMounting({0, 1, 0})), 0.0, 1e-9);
   EXPECT_EQ(c.output.channels.status, "MY_STATUS");

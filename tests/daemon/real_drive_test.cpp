@@ -1,7 +1,9 @@
 // Replays of the real KITTI raw drives scored against truth computed from their own files: the
-// real-roads targets (DISABLED_ until the estimator meets them) and today's figures as a floor.
+// real-roads targets (DISABLED_ where the estimator does not meet them yet) and today's figures as
+// a floor.
 #include <cmath>
 #include <cstdio>
+#include <iterator>
 #include <optional>
 
 #include <gtest/gtest.h>
@@ -25,10 +27,11 @@ struct DriveRun {
 };
 
 // Truth of `drive` (2011_09_26_drive_XXXX_sync), then a replay with the minimal configuration
-// (nominal 2 deg and 10% off the truth) and `gating`, scored. Drive 0001 has no lidar: its height
-// truth is 0013's (same car, same day, same calibration).
+// (nominal mounting at `start`) and `gating`, scored. Drive 0001 has no lidar: its height truth is
+// 0013's (same car, same day, same calibration).
 DriveRun replayScored(const std::string& drive, const std::string& method,
-                      const std::string& gating, const std::string& estimator_extra = "") {
+                      const std::string& gating, const std::string& estimator_extra = "",
+                      const test::ReplayStart& start = {}) {
   const std::string date = test::sharedDataDir() + "/kitti_raw/2011_09_26/";
   DriveRun run;
   std::string why;
@@ -37,9 +40,9 @@ DriveRun replayScored(const std::string& drive, const std::string& method,
   EXPECT_TRUE(test::loadKittiDriveTruth(date + drive, &run.truth, &why)) << why;
   run.ref = test::referenceOf(run.truth, test::meanRoadHeight(d13));
   nlohmann::json result;
-  EXPECT_TRUE(test::replayDrive(date + drive,
-                                test::realDriveConfig(run.ref, method, gating, estimator_extra),
-                                test::scratchDir(), &result, &why))
+  EXPECT_TRUE(test::replayDrive(
+      date + drive, test::realDriveConfig(run.ref, method, gating, estimator_extra, start),
+      test::scratchDir(), &result, &why))
       << why;
   if (!result.is_null()) run.score = test::scoreReplay(result, run.ref, run.truth.t0_s);
   return run;
@@ -49,88 +52,97 @@ double durationS(const test::KittiDriveTruth& truth) {
   return truth.frames.empty() ? 0.0 : truth.frames.back().t_s;
 }
 
-// The real-roads targets on a replayed drive, the motion direction within motion_dir_max_deg and,
-// with lidar, the road normal within road_normal_max_deg: height <= 2%, >= 80% of the eligible
-// pairs used and, when `calibrated` is asked, that status before the end of the drive.
-void expectTargets(const std::string& drive, double motion_dir_max_deg,
-                   std::optional<double> road_normal_max_deg, bool calibrated) {
-  const DriveRun run = replayScored(drive, "vcalib", kTargetGating);
+// What a replay of a drive must meet: the motion direction within motion_dir_max_deg, with lidar
+// the road normal within road_normal_max_deg, the height within height_max_pct, >= 80% of the
+// eligible pairs used and, when `calibrated` is asked, that status before the end of the drive.
+struct Bounds {
+  double motion_dir_max_deg;
+  std::optional<double> road_normal_max_deg;
+  double height_max_pct = 2.0;
+  bool calibrated = false;
+};
+
+void expectWithin(const DriveRun& run, const Bounds& b) {
   const ReplayScore& s = run.score;
-  EXPECT_LE(s.motion_dir_err_deg, motion_dir_max_deg);
+  EXPECT_LE(s.motion_dir_err_deg, b.motion_dir_max_deg);
   ASSERT_TRUE(s.height_err_pct.has_value());
-  EXPECT_LE(std::abs(*s.height_err_pct), 2.0);
+  EXPECT_LE(std::abs(*s.height_err_pct), b.height_max_pct);
   EXPECT_GE(s.pairs_used, 0.8 * static_cast<double>(s.pairs_eligible));
-  if (road_normal_max_deg) {
+  if (b.road_normal_max_deg) {
     ASSERT_TRUE(s.road_normal_err_deg.has_value());
-    EXPECT_LE(*s.road_normal_err_deg, *road_normal_max_deg);
+    EXPECT_LE(*s.road_normal_err_deg, *b.road_normal_max_deg);
   }
-  if (calibrated) {
+  if (b.calibrated) {
     ASSERT_TRUE(s.first_calibrated_s.has_value());
     EXPECT_LT(*s.first_calibrated_s, durationS(run.truth));
   }
 }
 
+// The real-roads targets (issue 11) with lidar truth: motion direction <= 0.2 deg, road normal
+// <= 0.25 deg, height <= 2%, >= 80% of the eligible pairs, calibrated before the end.
+const Bounds kTargetsWithLidar{0.2, 0.25, 2.0, true};
+
+// Replays drive 0013 from `start` with the defaults and checks the targets.
+void expect0013Targets(const test::ReplayStart& start) {
+  SCOPED_TRACE(testing::Message() << "start " << start.angle_off_deg << " deg, height x"
+                                  << start.height_factor);
+  expectWithin(replayScored("2011_09_26_drive_0013_sync", "vcalib", kTargetGating, "", start),
+               kTargetsWithLidar);
+}
+
 // GIVEN the real drive 0013 (144 frames, ~11.7 m/s, gently curving, lidar) and the minimal
 //   configuration with the nominal mounting 2 deg off in yaw, pitch and roll and 10% off in height
-// WHEN it is replayed with the gate the target needs (3 deg/s, 1 m/s^2)
-// THEN the real-roads targets hold, the motion direction <= 0.2 deg
-TEST(RealDrive, DISABLED_Drive0013MeetsTheRealRoadsTargets) {
+// WHEN it is replayed with the defaults (the gate the target names: 3 deg/s, 1 m/s^2; each pair's
+//   motion direction from its tracks derotated by the vehicle's yaw rate)
+// THEN the real-roads targets hold (measured 0.068 deg, 0.106 deg, +0.40%, 125 of 143 pairs,
+//   calibrated at 11.2 s of 14.3; docs/BENCHMARKS.md, "Real drives (KITTI raw)")
+TEST(RealDrive, Drive0013MeetsTheRealRoadsTargets) {
   VCALIB_REQUIRE_SHARED_DATA();
-  expectTargets("2011_09_26_drive_0013_sync", 0.2, 0.25, true);
+  expect0013Targets(test::kReplayStarts[0]);
+}
+
+// GIVEN drive 0013 and the other four starts of the real-drive figures (-2, 1, -1, 3 deg off in
+//   every angle, height x0.9, 1.05, 0.95, 1.1)
+// WHEN each is replayed with the defaults
+// THEN the targets hold from each (measured: motion 0.087-0.170 deg, normal 0.160-0.214 deg,
+//   height -1.10..+0.01%, calibrated at 10.8-12.6 s): the result does not hang on the start
+TEST(RealDrive, Drive0013MeetsTheRealRoadsTargetsFromFourMoreStarts) {
+  VCALIB_REQUIRE_SHARED_DATA();
+  for (size_t i = 1; i < std::size(test::kReplayStarts); ++i)
+    expect0013Targets(test::kReplayStarts[i]);
 }
 
 // GIVEN the real drive 0001 (108 frames, ~9.7 m/s, mostly straight, no lidar), the same setup
 // WHEN it is replayed with the target's gate
-// THEN the targets without lidar hold, the motion direction <= 0.2 deg
+// THEN the targets without lidar hold, the motion direction <= 0.2 deg (measured 0.535 against this
+//   drive's OXTS truth, which lies 0.72 deg from drive 0013's: same car, camera and day; see
+//   docs/BENCHMARKS.md)
 TEST(RealDrive, DISABLED_Drive0001MeetsTheRealRoadsTargets) {
   VCALIB_REQUIRE_SHARED_DATA();
-  expectTargets("2011_09_26_drive_0001_sync", 0.2, std::nullopt, false);
-}
-
-// The rotation-aware estimator, measured with the same setup (docs/BENCHMARKS.md, "Real drives
-// (KITTI raw)", 2026-12-18: the road truth after KITTI's vertical-angle correction), asserted with
-// a margin over the measured figures so that a regression fails. The nominal mounting starts 2.39
-// deg off in motion direction.
-
-// GIVEN drive 0013 and the targets' setup WHEN it is replayed
-// THEN height and pairs hold, the motion direction is within 0.35 deg (measured 0.243 deg; the
-//   pure-translation pair model 0.76) and the road normal within 0.45 deg (measured 0.330: the
-//   pitch -0.25 and roll -0.22 deg off; 0.113 against the road plane of the uncorrected scans,
-//   where it was also calibrated at 11.6 s; now it ends `calibrating`)
-TEST(RealDrive, Drive0013Accuracy) {
-  VCALIB_REQUIRE_SHARED_DATA();
-  expectTargets("2011_09_26_drive_0013_sync", 0.35, 0.45, false);
-}
-
-// GIVEN drive 0013 and the targets' setup with estimator.pair_rotation_source: vehicle (each pair
-//   derotated by the vehicle's yaw rate alone, no visual refinement of its rotation)
-// WHEN it is replayed
-// THEN the motion direction and road-normal targets hold (measured 0.053 and 0.074 deg, 0.05-0.15
-//   and 0.05-0.25 from five starts) and it is calibrated before the end, but the height is only
-//   within 4% (measured +3.12%; -0.6..+3.2% from the five starts, where the refined rotation
-//   keeps it within 1%): docs/BENCHMARKS.md, "Real drives (KITTI raw)"
-TEST(RealDrive, Drive0013WithPairsDerotatedByTheVehicleYawRate) {
-  VCALIB_REQUIRE_SHARED_DATA();
-  const DriveRun run = replayScored("2011_09_26_drive_0013_sync", "vcalib", kTargetGating,
-                                    ", pair_rotation_source: vehicle");
-  const ReplayScore& s = run.score;
-  EXPECT_LE(s.motion_dir_err_deg, 0.2);
-  ASSERT_TRUE(s.road_normal_err_deg.has_value());
-  EXPECT_LE(*s.road_normal_err_deg, 0.25);
-  ASSERT_TRUE(s.height_err_pct.has_value());
-  EXPECT_LE(std::abs(*s.height_err_pct), 4.0);
-  EXPECT_GE(s.pairs_used, 0.8 * static_cast<double>(s.pairs_eligible));
-  ASSERT_TRUE(s.first_calibrated_s.has_value());
-  EXPECT_LT(*s.first_calibrated_s, durationS(run.truth));
+  expectWithin(replayScored("2011_09_26_drive_0001_sync", "vcalib", kTargetGating),
+               {0.2, std::nullopt});
 }
 
 // GIVEN drive 0001 and the targets' setup WHEN it is replayed
-// THEN height and pairs hold, the motion direction is within 1.0 deg of this drive's OXTS truth
-//   (measured 0.751 deg; but 0.05 deg from drive 0013's truth, same car, camera and day, whose
-//   OXTS truth lies 0.72 deg from this drive's: see BENCHMARKS)
+// THEN height and pairs hold, the motion direction is within 0.8 deg of this drive's OXTS truth
+//   (measured 0.535 deg, 0.53-0.67 from the five starts; the images' rotation 0.62-0.75)
 TEST(RealDrive, Drive0001Accuracy) {
   VCALIB_REQUIRE_SHARED_DATA();
-  expectTargets("2011_09_26_drive_0001_sync", 1.0, std::nullopt, false);
+  expectWithin(replayScored("2011_09_26_drive_0001_sync", "vcalib", kTargetGating),
+               {0.8, std::nullopt});
+}
+
+// GIVEN drive 0013 and the targets' setup with estimator.pair_rotation_source: images (each pair's
+//   rotation refined by its tracks and used for the motion direction)
+// WHEN it is replayed
+// THEN the height and pairs hold, the motion direction is within 0.35 deg (measured 0.243,
+//   0.23-0.27 from the five starts) and the road normal within 0.45 deg (measured 0.330): the
+//   images' pitch and roll rates bias it (pitch -0.25, roll -0.22 deg), where the default's do not
+TEST(RealDrive, Drive0013WithThePairRotationRefinedByTheImages) {
+  VCALIB_REQUIRE_SHARED_DATA();
+  expectWithin(replayScored("2011_09_26_drive_0013_sync", "vcalib", kTargetGating,
+                            ", pair_rotation_source: images"),
+               {0.35, 0.45});
 }
 
 // The IEKF filter against the Miksch et al. 2010 filter on both drives, same setup and run:

@@ -65,6 +65,14 @@ Eigen::Vector3d randomRotation(std::mt19937_64& rng) {
   return Eigen::Vector3d(x, y, z).normalized() * m * kDeg;
 }
 
+// The images' rotation refined and used for the whole pair (estimator.pair_rotation_source:
+// images).
+PairMotionOptions refinedByTheImages() {
+  PairMotionOptions o;
+  o.refine_rotation = true;
+  return o;
+}
+
 RotatedPair scene(std::mt19937_64& rng, const test::SyntheticMount& mnt, const Eigen::Vector3d& w) {
   std::vector<Eigen::Vector3d> P = test::randomRoadPoints(rng, mnt, 80);
   for (const auto& p : test::randomScenePoints(rng, 80)) P.push_back(p);
@@ -87,9 +95,9 @@ TEST(PairMotion, NoiseFreeRecoversRotationAndDirectionForEveryMounting) {
       const Eigen::Vector3d up = mnt.R_VtoC.col(2);
       const Eigen::Vector3d prior = up.dot(w) * up;  // the CAN yaw: the up component only
       const Eigen::Vector3d truth = midFrameDirection(mnt.R_VtoC.col(0), w);
-      PairMotionOptions free;
+      PairMotionOptions free = refinedByTheImages();
       free.prior_yaw_rate_sigma_rad_s = free.prior_tilt_rate_sigma_rad_s = 1e6;
-      for (const PairMotionOptions& o : {free, PairMotionOptions{}}) {
+      for (const PairMotionOptions& o : {free, refinedByTheImages()}) {
         // The default priors pull rotations of up to 3 deg/s (0.3 deg at 10 Hz) by up to ~0.015
         // deg.
         const double tol_deg = o.prior_tilt_rate_sigma_rad_s > 1 ? 1e-6 : 0.03;
@@ -118,7 +126,8 @@ TEST(PairMotion, NoiseFreeRecoversRotationAndDirectionForEveryMounting) {
 // THEN the pair is derotated by the prior's rotation exactly, and the images' rotation is still
 //   measured (within 0.03 deg); without pitch the mid-frame direction is exact (1e-6 deg), with
 //   it the unmodelled pitch moves the direction by more than 0.05 deg, which the refined
-//   rotation recovers to 0.03 deg
+//   rotation recovers to 0.03 deg; the road stage's derotation is the measured tilt with the
+//   prior's yaw, and its direction within 0.03 deg as well
 TEST(PairMotion, WithoutRefinementThePriorAloneDerotates) {
   std::mt19937_64 rng(13);
   PairMotionOptions prior_only;
@@ -137,13 +146,17 @@ TEST(PairMotion, WithoutRefinementThePriorAloneDerotates) {
       EXPECT_EQ(p.omega_c, yaw);
       ASSERT_TRUE(p.omega_seen_c.has_value());  // measured beside, as the refinement gives it
       EXPECT_LT((*p.omega_seen_c - w).norm() / kDeg, 0.03);
+      const Eigen::Vector3d road_w = rotationLog(p.road_R_half * p.road_R_half);
+      EXPECT_LT((road_w - w).norm() / kDeg, 0.03);
+      EXPECT_LT(std::abs(up.dot(road_w - yaw)) / kDeg, 1e-9);  // the yaw is the prior's
+      EXPECT_LT(angleDeg(p.road_t_c, truth), 0.03);
       if (pitch_deg == 0.0) {
         EXPECT_LT(angleDeg(p.translation.t_c, truth), 1e-6);
         continue;
       }
       EXPECT_GT(angleDeg(p.translation.t_c, truth), 0.05);
-      const PairMotionResult r =
-          estimatePairMotion(s.m_prev, s.m_cur, kFocal, yaw, up, kDt, -mnt.R_VtoC.col(0), {});
+      const PairMotionResult r = estimatePairMotion(s.m_prev, s.m_cur, kFocal, yaw, up, kDt,
+                                                    -mnt.R_VtoC.col(0), refinedByTheImages());
       ASSERT_TRUE(r.ok) << r.rejection;
       EXPECT_LT(angleDeg(r.translation.t_c, truth), 0.03);
     }
@@ -179,7 +192,7 @@ TEST(PairMotion, NoisyTracksWithOutliers) {
     const Eigen::Vector3d up = mnt.R_VtoC.col(2), hint = -mnt.R_VtoC.col(0);
     const Eigen::Vector3d truth = midFrameDirection(mnt.R_VtoC.col(0), w);
     const PairMotionResult r = estimatePairMotion(
-        s.m_prev, s.m_cur, kFocal, Eigen::Vector3d::Zero(), up, kDt, hint, PairMotionOptions{});
+        s.m_prev, s.m_cur, kFocal, Eigen::Vector3d::Zero(), up, kDt, hint, refinedByTheImages());
     ASSERT_TRUE(r.ok) << r.rejection;
     const Eigen::Matrix3d R = rotationExp(w);
     const Eigen::Vector3d t = -(R * mnt.R_VtoC.col(0));

@@ -128,6 +128,33 @@ TEST(PairMeasurerOnSim, UnknownSpeedGivesRotationWithoutHeight) {
   EXPECT_LT(rotationAngleDeg(r.R_VtoC, s.truth(30).R_RoadToC), 0.6);
 }
 
+// GIVEN a pair of the real-motion drive (body pitch and roll between the frames) and the default
+//   pair_rotation_source (vehicle)
+// WHEN measured without vehicle data, and with it
+// THEN without vehicle data (no yaw rate to derotate by) the result is exactly that of the
+//   images' rotation (pair_rotation_source: images); with vehicle data the two differ (the
+//   default's motion direction is derotated by the vehicle's yaw rate alone)
+TEST(PairMeasurerOnSim, WithoutVehicleDataThePairRotationComesFromTheImages) {
+  const sim::Scenario sc = sim::realFrontScenario(320, 240);
+  const sim::DriveSimulator s(sc);
+  MeasurerOptions images;
+  images.motion.refine_rotation = true;
+  ASSERT_FALSE(MeasurerOptions{}.motion.refine_rotation);
+  PairMeasurer by_default(sc.camera, MeasurerOptions{}), by_images(sc.camera, images);
+  const Frame a = s.render(40), b = s.render(41);
+  const double h = 1.1 * sc.mounting.height_m;
+  const PairMeasurement d0 = by_default.measure(a, b, PairMotion{}, offPrior(sc), h);
+  const PairMeasurement i0 = by_images.measure(a, b, PairMotion{}, offPrior(sc), h);
+  ASSERT_TRUE(d0.ok) << d0.rejection;
+  ASSERT_TRUE(i0.ok) << i0.rejection;
+  EXPECT_LT(rotationAngleDeg(d0.R_VtoC, i0.R_VtoC), 1e-9);
+  const PairMeasurement d1 = by_default.measure(a, b, motionOf(s, 40, 41), offPrior(sc), h);
+  const PairMeasurement i1 = by_images.measure(a, b, motionOf(s, 40, 41), offPrior(sc), h);
+  ASSERT_TRUE(d1.ok) << d1.rejection;
+  ASSERT_TRUE(i1.ok) << i1.rejection;
+  EXPECT_GT(rotationAngleDeg(d1.R_VtoC, i1.R_VtoC), 1e-4);
+}
+
 // GIVEN a standing vehicle (the same frame twice) WHEN measured THEN "no_motion", never a
 // measurement.
 TEST(PairMeasurerOnSim, StandstillIsRejected) {

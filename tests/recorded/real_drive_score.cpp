@@ -27,14 +27,15 @@ RealDriveReference referenceOf(const KittiDriveTruth& truth, double fallback_hei
 }
 
 std::string realDriveConfig(const RealDriveReference& ref, const std::string& method,
-                            const std::string& extra, const std::string& estimator_extra) {
-  constexpr double kOff_deg = 2.0, kHeightFactor = 1.1;
+                            const std::string& extra, const std::string& estimator_extra,
+                            const ReplayStart& start) {
+  const double off = start.angle_off_deg;
   const MountingAngles a = mountingFromRotation(ref.R_VtoC);
   char mounting[160];
   std::snprintf(mounting, sizeof mounting,
                 "mounting: {yaw_deg: %.4f, pitch_deg: %.4f, roll_deg: %.4f, height_m: %.4f}\n",
-                a.yaw_deg + kOff_deg, a.pitch_deg + kOff_deg, a.roll_deg + kOff_deg,
-                ref.height_m * kHeightFactor);
+                a.yaw_deg + off, a.pitch_deg + off, a.roll_deg + off,
+                ref.height_m * start.height_factor);
   // The README's minimal configuration: the drive brings its camera and motion, the road ROI is
   // derived; the method, and no LCM traffic from a test.
   return "camera: {name: kitti}\n" + std::string(mounting) + "estimator: {method: " + method +

@@ -39,12 +39,25 @@ struct RealDriveReference {
 RealDriveReference referenceOf(const KittiDriveTruth& truth, double fallback_height_m,
                                const EligibleLimits& limits = {});
 
-/// The minimal replay configuration (README) for a KITTI raw drive: the nominal mounting 2 deg
-/// off the reference in each of yaw, pitch and roll and the height 10% high; `extra` is appended
-/// as more YAML lines (e.g. "gating: {max_yaw_rate_deg_s: 3}"), `estimator_extra` to the
+/// Where a replay's nominal mounting starts: off the reference by `angle_off_deg` in each of yaw,
+/// pitch and roll, its height times `height_factor`.
+struct ReplayStart {
+  double angle_off_deg = 2.0;
+  double height_factor = 1.1;
+};
+
+/// The five starts the real-drive figures are measured from (docs/BENCHMARKS.md), the first the
+/// targets' own (2 deg and 10% off).
+inline constexpr ReplayStart kReplayStarts[] = {
+    {2.0, 1.1}, {-2.0, 0.9}, {1.0, 1.05}, {-1.0, 0.95}, {3.0, 1.1}};
+
+/// The minimal replay configuration (README) for a KITTI raw drive: the nominal mounting at
+/// `start` (default: 2 deg off the reference in each angle and the height 10% high); `extra` is
+/// appended as more YAML lines (e.g. "gating: {max_yaw_rate_deg_s: 3}"), `estimator_extra` to the
 /// estimator's keys (e.g. ", pair_rotation: false").
 std::string realDriveConfig(const RealDriveReference& ref, const std::string& method,
-                            const std::string& extra, const std::string& estimator_extra = "");
+                            const std::string& extra, const std::string& estimator_extra = "",
+                            const ReplayStart& start = {});
 
 /// The scores of one result.
 struct ReplayScore {

@@ -14,8 +14,8 @@ namespace vcalib {
 /// feature-level filter (estimator/iekf_filter.h) linearises: one epipolar constraint per track,
 /// one road-disparity constraint per road feature (docs/estimator.md, "The IEKF filter").
 struct PairFeatures {
-  /// Derotation of the pair (PairMotionResult::R_half): previous-frame rays map to the mid frame
-  /// by R_half, current-frame rays by R_half^T.
+  /// Derotation of the pair (PairMotionResult::road_R_half): previous-frame rays map to the mid
+  /// frame by R_half, current-frame rays by R_half^T.
   Eigen::Matrix3d R_half = Eigen::Matrix3d::Identity();
   double focal_px = 1.0;  ///< source camera focal length (normalised -> px)
   /// Epipolar inliers, undistorted normalised coordinates in the previous / current frame.

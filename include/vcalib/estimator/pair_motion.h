@@ -16,12 +16,13 @@ namespace vcalib {
 struct PairMotionOptions {
   TranslationOptions translation;  ///< 2-point RANSAC on derotated tracks, sign, conditioning
   bool estimate_rotation = true;   ///< false: the pure-translation model of Miksch et al. 2010
-  /// false: the pair is derotated by the prior alone (the vehicle's yaw rate about the up axis);
-  /// the rotation the images give is still estimated (PairMotionResult::omega_seen_c) but not
-  /// used, so body pitch and roll stay in the translation as noise. On KITTI drive 0013 this ends
-  /// 0.05-0.15 deg from the true motion direction where the refined rotation ends 0.23-0.27
-  /// (docs/BENCHMARKS.md, "Real drives (KITTI raw)").
-  bool refine_rotation = true;
+  /// false: the motion direction is taken from the tracks derotated by the prior alone (the
+  /// vehicle's yaw rate about the up axis), so body pitch and roll stay in it as zero-mean noise;
+  /// the rotation the images give is still estimated (PairMotionResult::omega_seen_c), and the
+  /// road stage's derotation takes its tilt (PairMotionResult::road_R_half). On KITTI drive 0013
+  /// this ends 0.07-0.17 deg from the true motion direction where the refined rotation ends
+  /// 0.23-0.27 (docs/BENCHMARKS.md, "Real drives (KITTI raw)").
+  bool refine_rotation = false;
   int passes = 2;             ///< derotate -> RANSAC -> joint refinement, repeated
   int refine_iterations = 6;  ///< Gauss-Newton steps per pass
   /// Prior on the rotation about the vehicle's up axis: the CAN yaw rate times the interval,
@@ -55,6 +56,12 @@ struct PairMotionResult {
   /// Unit motion direction in the mid frame (Miksch et al. 2010 eq. 15 sign), inliers and residuals
   /// of the pure-translation fit of the derotated tracks.
   TranslationResult translation;
+  /// What the road stage derotates by, and the motion direction under that derotation: R_half and
+  /// translation.t_c, or with refine_rotation off Exp(omega_road / 2), omega_road being the tilt
+  /// of omega_seen_c with the prior's yaw, and the tracks' direction refitted under it (body pitch
+  /// left in the road's disparities would scatter the height by ~3x on KITTI 0013).
+  Eigen::Matrix3d road_R_half = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d road_t_c = Eigen::Vector3d::Zero();
 };
 
 /// Rotation vector `omega` with Exp(omega) = R (for |angle| < pi).
