@@ -400,6 +400,14 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "--filter: iekf or paper003\n");
         return 2;
       }
+    } else if (!std::strcmp(argv[i], "--pair-rotation") && i + 1 < argc) {
+      // estimator.pair_rotation_source: vehicle (the default) or images
+      const std::string r = argv[++i];
+      if (r != "vehicle" && r != "images") {
+        std::fprintf(stderr, "--pair-rotation: vehicle or images (got '%s')\n", r.c_str());
+        return 2;
+      }
+      base.measurer.motion.refine_rotation = r == "images";
     } else if (!std::strcmp(argv[i], "--seed") && i + 1 < argc) {
       seed = std::strtoull(argv[++i], nullptr, 10);
     } else if (!std::strcmp(argv[i], "--trace") && i + 1 < argc) {
@@ -448,7 +456,7 @@ int main(int argc, char** argv) {
           "front_640_real_step|curve_0..curve_5|curves] [--allow-curves] "
           "[--no-baseline] [--trace FILE] [--with-translation-only] [--tracker klt|bm|both] "
           "[--roi derived|fixed|both] [--roi-ratio R] [--roll-gradient G] [--bm-refine N] "
-          "[--bm-wide-radius N] [--filter iekf|paper003]\n",
+          "[--bm-wide-radius N] [--filter iekf|paper003] [--pair-rotation vehicle|images]\n",
           argv[0]);
       return 2;
     }
