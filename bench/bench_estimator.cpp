@@ -43,7 +43,7 @@ const Drive& drive(int width, int height) {
 }
 
 template <bool kBaseline, bool kBlockMatching = false, bool kPairRotation = true,
-          bool kIekf = false>
+          bool kIekf = false, bool kImagesRotation = false>
 void BM_FramePair(benchmark::State& state) {
   cv::setNumThreads(1);
   const Drive& d = drive(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
@@ -58,6 +58,7 @@ void BM_FramePair(benchmark::State& state) {
     options.measurer.tracker.method = vcalib::TrackerOptions::Method::kBlockMatching;
   options.measurer.motion.estimate_rotation = kPairRotation;
   if (kIekf) options.filter = vcalib::CalibratorOptions::Filter::kIekf;
+  options.measurer.motion.refine_rotation = kImagesRotation;
   std::unique_ptr<vcalib::PairCalibrator> cal =
       kBaseline ? vcalib::makeOpenCvBaseline(d.scenario.camera, nominal, options)
                 : vcalib::makeCalibrator(d.scenario.camera, nominal, options);
@@ -100,6 +101,11 @@ BENCHMARK_TEMPLATE(BM_FramePair, false)->Name("vcalib_pair")->Apply(resolutions)
 // cost is the difference.
 BENCHMARK_TEMPLATE(BM_FramePair, false, false, true, true)
     ->Name("vcalib_pair_iekf")
+    ->Apply(resolutions);
+// The pair rotation refined by the images (estimator.pair_rotation_source: images) instead of
+// the default's vehicle yaw rate.
+BENCHMARK_TEMPLATE(BM_FramePair, false, false, true, false, true)
+    ->Name("vcalib_pair_images_rotation")
     ->Apply(resolutions);
 // The pure-translation pair model of Miksch et al. 2010 (no pair rotation): the cost of the
 // rotation.

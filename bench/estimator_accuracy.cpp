@@ -302,10 +302,10 @@ void run(const Case& c, bool with_baseline, const std::vector<std::string>& trac
     std::printf(
         "|   %s final error yaw %+.3f pitch %+.3f roll %+.3f deg, height %+.2f%%; 1-sigma %.3f / "
         "%.3f / %.3f deg, %.2f%%; lever arm %.2f m (%s, truth %.2f)\n",
-        names[k].c_str(), e.yaw_deg - t.yaw_deg, e.pitch_deg - t.pitch_deg, e.roll_deg - t.roll_deg,
-        run.r.height_err_pct, cal.std_deg(0), cal.std_deg(1), cal.std_deg(2),
-        cal.height_m ? 100.0 * cal.height_std_m / *cal.height_m : NAN, cal.lever_arm.x_m,
-        vcalib::toString(cal.lever_arm.status), c.scenario.lever_arm_x_m);
+        names[k].c_str(), std::remainder(e.yaw_deg - t.yaw_deg, 360.0), e.pitch_deg - t.pitch_deg,
+        e.roll_deg - t.roll_deg, run.r.height_err_pct, cal.std_deg(0), cal.std_deg(1),
+        cal.std_deg(2), cal.height_m ? 100.0 * cal.height_std_m / *cal.height_m : NAN,
+        cal.lever_arm.x_m, vcalib::toString(cal.lever_arm.status), c.scenario.lever_arm_x_m);
     run.coverage.print(names[k]);
   }
 }
