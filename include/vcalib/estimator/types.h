@@ -25,11 +25,15 @@ struct VehicleSample {
 
 /// Vehicle motion over the interval between two frames, as the daemon measured it.
 struct PairMotion {
-  bool speed_known = false;     ///< distance_m / speed_m_s are measured (else only images are used)
-  double distance_m = 0.0;      ///< integral of speed over the frame interval, m
-  double speed_m_s = 0.0;       ///< mean speed over the interval, m/s
-  double yaw_rate_rad_s = 0.0;  ///< mean yaw rate over the interval, rad/s (0 when unknown)
-  double accel_m_s2 = 0.0;      ///< longitudinal acceleration, m/s^2 (0 when unknown)
+  bool speed_known = false;  ///< distance_m / speed_m_s are measured (else only images are used)
+  double distance_m = 0.0;   ///< integral of speed over the frame interval, m
+  double speed_m_s = 0.0;    ///< mean speed over the interval, m/s
+  /// Mean yaw rate over the interval, rad/s (0 when unknown). With speed_known and the default
+  /// PairMotionOptions::refine_rotation (false) it is taken as measured: each pair is derotated by
+  /// it, so a caller that has the speed but no yaw rate sets refine_rotation (the daemon never
+  /// measures such a pair: vehicle_data_stale).
+  double yaw_rate_rad_s = 0.0;
+  double accel_m_s2 = 0.0;  ///< longitudinal acceleration, m/s^2 (0 when unknown)
 };
 
 }  // namespace vcalib
