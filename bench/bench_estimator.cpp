@@ -34,7 +34,7 @@ const Drive& drive(int width, int height) {
   for (int i = 0; i < kFrames && i < sim.frameCount(); ++i) d.frames.push_back(sim.render(i));
   for (size_t i = 0; i + 1 < d.frames.size(); ++i) {
     vcalib::PairMotion m;
-    m.speed_known = true;
+    m.speed_known = m.yaw_rate_known = true;  // a straight road: the yaw rate is 0
     m.speed_m_s = 15.0;
     m.distance_m = 15.0 * static_cast<double>(d.frames[i + 1].t_ns - d.frames[i].t_ns) * 1e-9;
     d.motion.push_back(m);

@@ -46,17 +46,22 @@ vcalib::PairMotion motionOf(const vcalib::sim::DriveSimulator& sim, int64_t t0, 
   vcalib::PairMotion m;
   const std::vector<vcalib::VehicleSample> s = sim.vehicleSamples(t0, t1);
   double speed = 0, yaw = 0;
-  int n = 0;
-  for (const auto& v : s)
+  int n = 0, n_yaw = 0;
+  for (const auto& v : s) {
     if (v.has_speed) {
       speed += v.speed_m_s;
-      yaw += v.has_yaw_rate ? v.yaw_rate_rad_s : 0.0;
       ++n;
     }
+    if (v.has_yaw_rate) {
+      yaw += v.yaw_rate_rad_s;
+      ++n_yaw;
+    }
+  }
   if (n == 0) return m;
   m.speed_known = true;
   m.speed_m_s = speed / n;
-  m.yaw_rate_rad_s = yaw / n;
+  m.yaw_rate_known = n_yaw > 0;
+  m.yaw_rate_rad_s = n_yaw > 0 ? yaw / n_yaw : 0.0;
   m.distance_m = m.speed_m_s * static_cast<double>(t1 - t0) * 1e-9;
   double st = 0, sv = 0, stt = 0, stv = 0;
   int k = 0;

@@ -98,6 +98,7 @@ PairMotion toPairMotion(const IntervalMotion& m) {
     p.distance_m = m.distance_m;
     p.speed_m_s = m.speed_m_s;
   }
+  p.yaw_rate_known = m.yaw_rate_known;
   if (m.yaw_rate_known) p.yaw_rate_rad_s = m.yaw_rate_rad_s;
   if (m.accel_known) p.accel_m_s2 = m.accel_m_s2;
   return p;

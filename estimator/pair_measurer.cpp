@@ -100,16 +100,18 @@ PairMeasurement PairMeasurer::Impl::measure(const Frame& prev, const Frame& cur,
   if (diag) *diag = PairDiagnostics{};
   out.t0_ns = prev.t_ns;
   out.t1_ns = cur.t_ns;
-  if (motion.speed_known && motion.speed_m_s > 0.5)
-    out.curvature_1_m = motion.yaw_rate_rad_s / motion.speed_m_s;
-  if (motion.speed_known) out.lateral_accel_m_s2 = motion.speed_m_s * motion.yaw_rate_rad_s;
+  const double yaw_rate_rad_s = motion.yaw_rate_known ? motion.yaw_rate_rad_s : 0.0;
+  const bool vehicle_known = motion.speed_known && motion.yaw_rate_known;
+  if (vehicle_known && motion.speed_m_s > 0.5)
+    out.curvature_1_m = yaw_rate_rad_s / motion.speed_m_s;
+  if (vehicle_known) out.lateral_accel_m_s2 = motion.speed_m_s * yaw_rate_rad_s;
   for (const Frame* f : {&prev, &cur})
     if (f->gray.empty() || f->gray.type() != CV_8UC1 || f->gray.cols != cam.width ||
         f->gray.rows != cam.height)
       return reject("bad_frame");
   if (!R_prior_VtoC.allFinite() || !(height_prior_m > 0)) return reject("bad_prior");
   if (motion.speed_known && !(motion.distance_m >= o.min_distance_m)) return reject("no_motion");
-  if (std::abs(motion.yaw_rate_rad_s) > o.max_yaw_rate_rad_s) return reject("turning");
+  if (std::abs(yaw_rate_rad_s) > o.max_yaw_rate_rad_s) return reject("turning");
 
   const Eigen::Vector3d r1_prior = R_prior_VtoC.col(0), r3_prior = R_prior_VtoC.col(2);
   const double focal = 0.5 * (cam.fx + cam.fy);
@@ -122,7 +124,7 @@ PairMeasurement PairMeasurer::Impl::measure(const Frame& prev, const Frame& cur,
   // The rotation the CAN yaw rate predicts: the vehicle turns by psi about its up axis, so the
   // camera rotates by -psi about r3 (M_cur = R_e Rz(-psi) R_e^T M_prev + ...).
   const double dt_s = 1e-9 * static_cast<double>(cur.t_ns - prev.t_ns);
-  const Eigen::Vector3d omega_prior = -motion.yaw_rate_rad_s * dt_s * r3_prior;
+  const Eigen::Vector3d omega_prior = -yaw_rate_rad_s * dt_s * r3_prior;
   const Eigen::Matrix3d R_prior_pair = rotationExp(omega_prior);
   const FlowPrediction predict = [&](const cv::Point2f& p, cv::Point2f* q) {
     const Eigen::Vector2d m = cam.normalize({p.x, p.y});
@@ -150,9 +152,9 @@ PairMeasurement PairMeasurer::Impl::measure(const Frame& prev, const Frame& cur,
   }
 
   // 2. Rotation and motion direction (eq. 15 after derotation, docs/estimator.md section 2).
-  // Without vehicle data there is no yaw rate to derotate by: the images' rotation is used.
+  // Without vehicle data (speed and yaw rate) the pair's rotation comes from the images.
   PairMotionOptions motion_options = o.motion;
-  motion_options.refine_rotation = o.motion.refine_rotation || !motion.speed_known;
+  motion_options.refine_rotation = o.motion.refine_rotation || !vehicle_known;
   const PairMotionResult pm =
       estimatePairMotion(m0, m1, focal, omega_prior, r3_prior, dt_s, -r1_prior, motion_options);
   const TranslationResult& tr = pm.translation;

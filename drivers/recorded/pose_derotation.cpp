@@ -22,6 +22,7 @@ DerotatedPair derotatePair(const CameraModel& camera, const PoseSample& pose_a,
   cv::warpPerspective(b.gray, out.cur.gray, H, b.gray.size(), cv::INTER_LINEAR, cv::BORDER_CONSTANT,
                       cv::Scalar(0));
   out.motion.speed_known = true;
+  out.motion.yaw_rate_known = true;  // derotated by the poses: no rotation left over the pair
   out.motion.distance_m = t_a.norm();
   const double dt_s = static_cast<double>(b.t_ns - a.t_ns) * 1e-9;
   out.motion.speed_m_s = dt_s > 0 ? out.motion.distance_m / dt_s : 0.0;

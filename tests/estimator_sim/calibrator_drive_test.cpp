@@ -35,15 +35,17 @@ class CalibratorDrive : public ::testing::Test {
   static PairMotion motionBetween(size_t i) {
     PairMotion m;
     const int64_t t0 = (*frames_)[i].t_ns, t1 = (*frames_)[i + 1].t_ns;
-    double v = 0;
+    double v = 0, w = 0;
     int n = 0;
     for (const VehicleSample& s : sim_->vehicleSamples(t0, t1))
-      if (s.has_speed) {
+      if (s.has_speed && s.has_yaw_rate) {
         v += s.speed_m_s;
+        w += s.yaw_rate_rad_s;
         ++n;
       }
-    m.speed_known = n > 0;
+    m.speed_known = m.yaw_rate_known = n > 0;
     m.speed_m_s = n > 0 ? v / n : 0.0;
+    m.yaw_rate_rad_s = n > 0 ? w / n : 0.0;
     m.distance_m = m.speed_m_s * static_cast<double>(t1 - t0) * 1e-9;
     return m;
   }

@@ -19,9 +19,10 @@ constexpr double kRad2Deg = 180.0 / M_PI;
 PairMotion motionOf(const sim::DriveSimulator& s, int64_t a, int64_t b, double scale = 1.01) {
   const sim::FrameTruth ta = s.truth(a), tb = s.truth(b);
   PairMotion m;
-  m.speed_known = true;
+  m.speed_known = m.yaw_rate_known = true;
   m.distance_m = (tb.position_W - ta.position_W).norm() * scale;
   m.speed_m_s = ta.speed_m_s * scale;
+  m.yaw_rate_rad_s = s.pairTruth(a, b).rate_V_rad_s.z();
   return m;
 }
 
@@ -130,10 +131,11 @@ TEST(PairMeasurerOnSim, UnknownSpeedGivesRotationWithoutHeight) {
 
 // GIVEN a pair of the real-motion drive (body pitch and roll between the frames) and the default
 //   pair_rotation_source (vehicle)
-// WHEN measured without vehicle data, and with it
-// THEN without vehicle data (no yaw rate to derotate by) the result is exactly that of the
-//   images' rotation (pair_rotation_source: images); with vehicle data the two differ (the
-//   default's motion direction is derotated by the vehicle's yaw rate alone)
+// WHEN measured without vehicle data, with it, and with the speed but no yaw rate
+// THEN without vehicle data or without the yaw rate (none to derotate by) the result is exactly
+//   that of the images' rotation (pair_rotation_source: images) and the yaw-rate field is not
+//   read; with vehicle data the two differ (the default's motion direction is derotated by the
+//   vehicle's yaw rate alone)
 TEST(PairMeasurerOnSim, WithoutVehicleDataThePairRotationComesFromTheImages) {
   const sim::Scenario sc = sim::realFrontScenario(320, 240);
   const sim::DriveSimulator s(sc);
@@ -153,6 +155,20 @@ TEST(PairMeasurerOnSim, WithoutVehicleDataThePairRotationComesFromTheImages) {
   ASSERT_TRUE(d1.ok) << d1.rejection;
   ASSERT_TRUE(i1.ok) << i1.rejection;
   EXPECT_GT(rotationAngleDeg(d1.R_VtoC, i1.R_VtoC), 1e-4);
+  // The speed without a yaw rate: the yaw rate field (here a wrong 3 deg/s) is not used, the
+  // rotation comes from the images and no curve correction is asked for.
+  PairMotion no_yaw = motionOf(s, 40, 41);
+  no_yaw.yaw_rate_known = false;
+  no_yaw.yaw_rate_rad_s = 3.0 * M_PI / 180.0;
+  const PairMeasurement d2 = by_default.measure(a, b, no_yaw, offPrior(sc), h);
+  no_yaw.yaw_rate_rad_s = 0.0;
+  const PairMeasurement i2 = by_images.measure(a, b, no_yaw, offPrior(sc), h);
+  ASSERT_TRUE(d2.ok) << d2.rejection;
+  ASSERT_TRUE(i2.ok) << i2.rejection;
+  EXPECT_LT(rotationAngleDeg(d2.R_VtoC, i2.R_VtoC), 1e-9);
+  EXPECT_FALSE(d2.curvature_1_m.has_value());
+  EXPECT_FALSE(d2.lateral_accel_m_s2.has_value());
+  EXPECT_TRUE(d1.curvature_1_m.has_value());
 }
 
 // GIVEN a standing vehicle (the same frame twice) WHEN measured THEN "no_motion", never a

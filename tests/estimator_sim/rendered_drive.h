@@ -42,7 +42,7 @@ class RenderedDrive {
         w += s.yaw_rate_rad_s;
         ++n;
       }
-    m.speed_known = n > 0;
+    m.speed_known = m.yaw_rate_known = n > 0;
     m.speed_m_s = n > 0 ? v / n : 0.0;
     m.yaw_rate_rad_s = n > 0 ? w / n : 0.0;
     m.distance_m = m.speed_m_s * static_cast<double>(t1 - t0) * 1e-9;

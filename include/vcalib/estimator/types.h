@@ -28,12 +28,14 @@ struct PairMotion {
   bool speed_known = false;  ///< distance_m / speed_m_s are measured (else only images are used)
   double distance_m = 0.0;   ///< integral of speed over the frame interval, m
   double speed_m_s = 0.0;    ///< mean speed over the interval, m/s
-  /// Mean yaw rate over the interval, rad/s (0 when unknown). With speed_known and the default
-  /// PairMotionOptions::refine_rotation (false) it is taken as measured: each pair is derotated by
-  /// it, so a caller that has the speed but no yaw rate sets refine_rotation (the daemon never
-  /// measures such a pair: vehicle_data_stale).
-  double yaw_rate_rad_s = 0.0;
-  double accel_m_s2 = 0.0;  ///< longitudinal acceleration, m/s^2 (0 when unknown)
+  /// yaw_rate_rad_s is measured. With it, speed_known and the default
+  /// PairMotionOptions::refine_rotation (false) the yaw rate is taken as measured: each pair is
+  /// derotated by it and the curve corrections use it. Without it the pair's rotation comes from
+  /// the images and no curve correction is made (the daemon never measures such a pair:
+  /// vehicle_data_stale).
+  bool yaw_rate_known = false;
+  double yaw_rate_rad_s = 0.0;  ///< mean yaw rate over the interval, rad/s (when yaw_rate_known)
+  double accel_m_s2 = 0.0;      ///< longitudinal acceleration, m/s^2 (0 when unknown)
 };
 
 }  // namespace vcalib
