@@ -79,25 +79,31 @@ void Pipeline::judge(const Frame& frame) {
   const Frame& prev = *prev_;
   if (frame.t_ns > prev.t_ns) result_.motion = vehicle_.motion(prev.t_ns, frame.t_ns);
   result_.gate = gatePair(prev, frame, result_.motion, options_.gating);
-  if (result_.gate != GateReason::kPass) {
-    ++counters_.gate[static_cast<int>(result_.gate)];
-  } else {
-    const CalibrationStatus before = calibrator_->calibration().status;
-    const auto t0 = std::chrono::steady_clock::now();
-    const Calibration& c =
-        calibrator_->feed(prev, frame, toPairMotion(result_.motion), &result_.diag);
-    result_.process_ms =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    result_.fed = true;
-    ++counters_.frame_pairs_used;
-    counters_.process_ms_sum += result_.process_ms;
-    for (int i = 0; i < 4; ++i) counters_.stage_ms_sum[i] += result_.diag.stage_ms[i];
-    result_.status_changed = c.status != before;
-    result_.drift_level_changed = drift_.update(c);
-    if (c.pair_rotation.valid)
-      time_offset_.addVisualSample(
-          {c.pair_rotation.t0_ns, c.pair_rotation.t1_ns, c.pair_rotation.rate_v_rad_s.z()});
+  if (result_.gate != GateReason::kPass) ++counters_.gate[static_cast<int>(result_.gate)];
+  // A curve too sharp for the calibration (the body rolls) still shows the lever arm and the
+  // yaw rate: gatePair checks the lateral acceleration last, so every other gate passed.
+  result_.observed = result_.gate == GateReason::kLateralAccelTooHigh;
+  if (result_.gate != GateReason::kPass && !result_.observed) {
+    prev_ = frame;
+    return;
   }
+  const CalibrationStatus before = calibrator_->calibration().status;
+  const PairMotion motion = toPairMotion(result_.motion);
+  const auto t0 = std::chrono::steady_clock::now();
+  const Calibration& c = result_.observed
+                             ? calibrator_->observeCurve(prev, frame, motion, &result_.diag)
+                             : calibrator_->feed(prev, frame, motion, &result_.diag);
+  result_.process_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  result_.fed = !result_.observed;
+  ++(result_.fed ? counters_.frame_pairs_used : counters_.curve_pairs_observed);
+  counters_.process_ms_sum += result_.process_ms;
+  for (int i = 0; i < 4; ++i) counters_.stage_ms_sum[i] += result_.diag.stage_ms[i];
+  result_.status_changed = c.status != before;
+  if (result_.fed) result_.drift_level_changed = drift_.update(c);
+  if (c.pair_rotation.valid)
+    time_offset_.addVisualSample(
+        {c.pair_rotation.t0_ns, c.pair_rotation.t1_ns, c.pair_rotation.rate_v_rad_s.z()});
   prev_ = frame;
 }
 

@@ -64,8 +64,8 @@ HealthReport HealthReporter::healthReport(int64_t now_ns, const PipelineSnapshot
   h.frame_rate_hz = dt_s > 0 ? static_cast<double>(n.frames - last_frames_) / dt_s : 0.0;
   h.cpu_time_s = cpu;
   h.cpu_time_pct = dt_s > 0 ? 100.0 * (cpu - last_cpu_s_) / dt_s : 0.0;
-  const int64_t fed = n.frame_pairs_used - last_pairs_used_;
-  h.processing_ms = fed > 0 ? (n.process_ms_sum - last_process_ms_sum_) / fed : 0.0;
+  const int64_t measured = n.measuredPairs() - last_pairs_measured_;
+  h.processing_ms = measured > 0 ? (n.process_ms_sum - last_process_ms_sum_) / measured : 0.0;
   h.frames_received = n.frames;
   int64_t rejected = 0;
   for (int i = 1; i < kGateReasonCount; ++i) rejected += n.gate[i];
@@ -73,7 +73,7 @@ HealthReport HealthReporter::healthReport(int64_t now_ns, const PipelineSnapshot
   last_frames_ = n.frames;
   last_cpu_s_ = cpu;
   last_process_ms_sum_ = n.process_ms_sum;
-  last_pairs_used_ = n.frame_pairs_used;
+  last_pairs_measured_ = n.measuredPairs();
   last_publish_ns_ = now_ns;
   h.summary = calibrationSummary(snap.calibration, n.frame_pairs_used, snap.drift_level);
   h.t_ns = now_ns;

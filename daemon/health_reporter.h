@@ -91,7 +91,7 @@ class HealthReporter {
   int64_t last_frames_ = 0;
   double last_cpu_s_ = 0.0;
   double last_process_ms_sum_ = 0.0;
-  int64_t last_pairs_used_ = 0;
+  int64_t last_pairs_measured_ = 0;  ///< PipelineCounters::measuredPairs() at the last report
 };
 
 }  // namespace vcalib

@@ -83,6 +83,7 @@ json resultJson(const Pipeline& p, const std::vector<TimelineEntry>& timeline,
   j["frames"] = n.frames;
   j["frame_pairs"] = n.frame_pairs;
   j["frame_pairs_used"] = n.frame_pairs_used;
+  j["curve_pairs_observed"] = n.curve_pairs_observed;
   j["measurements"] = c.measurements;
   j["frames_dropped"] = outcome.frames_dropped;
   j["complete"] = outcome.complete;
@@ -119,15 +120,15 @@ json resultJson(const Pipeline& p, const std::vector<TimelineEntry>& timeline,
     tl.push_back(entry);
   }
   j["timeline"] = tl;
-  const double fed = n.frame_pairs_used > 0 ? static_cast<double>(n.frame_pairs_used) : 1.0;
+  const double measured = n.measuredPairs() > 0 ? static_cast<double>(n.measuredPairs()) : 1.0;
   j["timing"] = {{"wall_s", timing.wall_s},
                  {"frames_per_s", timing.frames_per_s},
-                 {"estimator_ms_per_pair", n.process_ms_sum / fed},
+                 {"estimator_ms_per_pair", n.process_ms_sum / measured},
                  {"stage_ms_per_pair",
-                  {{"features_tracking", n.stage_ms_sum[0] / fed},
-                   {"epipolar", n.stage_ms_sum[1] / fed},
-                   {"rectify_disparity", n.stage_ms_sum[2] / fed},
-                   {"rotation", n.stage_ms_sum[3] / fed}}}};
+                  {{"features_tracking", n.stage_ms_sum[0] / measured},
+                   {"epipolar", n.stage_ms_sum[1] / measured},
+                   {"rectify_disparity", n.stage_ms_sum[2] / measured},
+                   {"rotation", n.stage_ms_sum[3] / measured}}}};
   return j;
 }
 

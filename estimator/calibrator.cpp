@@ -39,6 +39,11 @@ class VcalibCalibrator final : public PairCalibrator {
         measurer_.measure(prev, cur, motion, core_.rotation(), core_.heightPrior(), diag);
     return core_.update(cur.t_ns, m);
   }
+  const Calibration& observeCurve(const Frame& prev, const Frame& cur, const PairMotion& motion,
+                                  PairDiagnostics* diag) override {
+    return core_.observeCurve(
+        measurer_.measure(prev, cur, motion, core_.rotation(), core_.heightPrior(), diag));
+  }
   const Calibration& calibration() const override { return core_.calibration(); }
   CalibratorState state() const override { return core_.state(); }
   bool restore(const CalibratorState& state, std::string* why) override {

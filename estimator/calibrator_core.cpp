@@ -173,13 +173,17 @@ CalibratorCore::CalibratorCore(const Mounting& nominal, const CalibratorOptions&
   publish(0);
 }
 
-Eigen::Matrix3d CalibratorCore::correctLeverArm(const PairMeasurement& m) {
-  if (!m.curvature_1_m || !std::isfinite(*m.curvature_1_m)) return m.R_VtoC;
-  const double k = *m.curvature_1_m;
+void CalibratorCore::feedLeverArm(const PairMeasurement& m) {
+  if (!m.curvature_1_m || !std::isfinite(*m.curvature_1_m)) return;
   // The measured motion direction in the nominal vehicle frame, and its yaw.
   const Eigen::Vector3d v = R_nominal_.transpose() * m.R_VtoC.col(0);
-  lever_arm_.update({k, std::atan2(v.y(), v.x())});
+  lever_arm_.update({*m.curvature_1_m, std::atan2(v.y(), v.x())});
   calibration_.lever_arm = lever_arm_.estimate();
+}
+
+Eigen::Matrix3d CalibratorCore::correctLeverArm(const PairMeasurement& m) const {
+  if (!m.curvature_1_m || !std::isfinite(*m.curvature_1_m)) return m.R_VtoC;
+  const double k = *m.curvature_1_m;
   const double x = calibration_.lever_arm.status == ObservedStatus::kKnown
                        ? calibration_.lever_arm.x_m
                        : options_.nominal_lever_arm_x_m;
@@ -209,17 +213,28 @@ const Calibration& CalibratorCore::reject(int64_t t_ns, const std::string& reaso
   return calibration_;
 }
 
-const Calibration& CalibratorCore::update(int64_t t_ns, const PairMeasurement& m) {
+void CalibratorCore::setPairRotation(const PairMeasurement& m) {
   // The pair's rotation is known from the epipolar stage on, also when a later stage failed.
   PairRotation& pr = calibration_.pair_rotation;
   pr.valid = m.omega_c.has_value() && m.rate_v_rad_s.allFinite();
   pr.t0_ns = m.t0_ns;
   pr.t1_ns = m.t1_ns;
   pr.rate_v_rad_s = pr.valid ? m.rate_v_rad_s : Eigen::Vector3d::Zero();
+}
+
+const Calibration& CalibratorCore::observeCurve(const PairMeasurement& m) {
+  setPairRotation(m);
+  if (m.ok && isRotation(m.R_VtoC)) feedLeverArm(m);
+  return calibration_;
+}
+
+const Calibration& CalibratorCore::update(int64_t t_ns, const PairMeasurement& m) {
+  setPairRotation(m);
   if (!m.ok) return reject(t_ns, m.rejection);
   if (!isRotation(m.R_VtoC)) return reject(t_ns, "invalid_measurement");
   ++calibration_.frame_pairs_fed;
 
+  feedLeverArm(m);
   const Eigen::Matrix3d R_e = correctBodyRoll(correctLeverArm(m), m.lateral_accel_m_s2,
                                               options_.roll_gradient_deg_per_m_s2);
   const Eigen::Vector3d psi = rotationCorrection(R_nominal_, R_e, nominal_.angles.yaw_deg);

@@ -1,6 +1,8 @@
 // Tests of the Pipeline with a fake calibrator: pairing, gating, motion handed over, restore.
 #include "vcalib/core/pipeline.h"
 
+#include <cmath>
+
 #include <gtest/gtest.h>
 
 namespace vcalib {
@@ -27,6 +29,13 @@ class FakeCalibrator : public PairCalibrator {
       cal_.status = CalibrationStatus::kCalibrating;
     return cal_;
   }
+  const Calibration& observeCurve(const Frame& prev, const Frame& cur, const PairMotion& motion,
+                                  PairDiagnostics* diag) override {
+    observed_motions.push_back(motion);
+    observed.emplace_back(prev.sequence, cur.sequence);
+    if (diag) diag->stage_ms[0] = 1.0;
+    return cal_;
+  }
   const Calibration& calibration() const override { return cal_; }
   CalibratorState state() const override {
     CalibratorState s;
@@ -43,8 +52,8 @@ class FakeCalibrator : public PairCalibrator {
     cal_.frame_pairs_fed = s.measurements;
     return true;
   }
-  std::vector<PairMotion> motions;
-  std::vector<std::pair<uint64_t, uint64_t>> pairs;
+  std::vector<PairMotion> motions, observed_motions;
+  std::vector<std::pair<uint64_t, uint64_t>> pairs, observed;
 
  private:
   int converge_after_;
@@ -146,6 +155,49 @@ TEST(Pipeline, CountsEachRejectionReason) {
   EXPECT_EQ(total + p.counters().frame_pairs_used, p.counters().frame_pairs);
   EXPECT_EQ(static_cast<int64_t>(fake->motions.size()), p.counters().frame_pairs_used);
   for (const PairMotion& m : fake->motions) EXPECT_NEAR(m.speed_m_s, 15.0, 1e-9);
+}
+
+// GIVEN 1 s straight, then 1 s in a curve of 2.3 deg/s at 15 m/s (0.6 m/s^2 of lateral
+//   acceleration: past the 0.4 m/s^2 gate, within the 3 deg/s yaw-rate gate), then 1 s in a
+//   curve of 5.7 deg/s (past the yaw-rate gate)
+// WHEN driven through the pipeline
+// THEN the first curve's pairs are not fed but observed (the lever arm and time offset see them),
+//   counted as lateral_accel_too_high and as curve_pairs_observed, with their motion and time;
+//   the sharper curve's pairs are neither
+TEST(Pipeline, PairsPastOnlyTheLateralAccelerationGateAreObservedNotFed) {
+  auto cal = std::make_unique<FakeCalibrator>(1000);
+  FakeCalibrator* fake = cal.get();
+  Pipeline p(std::move(cal), options());
+  const std::vector<FrameResult> results = drive(
+      &p, 91, [](double) { return 15.0; },
+      [](double t) { return t < 1.0   ? 0.0
+                            : t < 2.0 ? 0.04
+                                      : 0.1; });
+  const PipelineCounters& n = p.counters();
+  const auto rej = p.gateRejections();
+  EXPECT_GT(n.curve_pairs_observed, 25);
+  EXPECT_EQ(rej.at("lateral_accel_too_high"), n.curve_pairs_observed);
+  EXPECT_GT(rej.at("yaw_rate_too_high"), 25);
+  EXPECT_GT(n.frame_pairs_used, 25);
+  EXPECT_EQ(static_cast<int64_t>(fake->observed.size()), n.curve_pairs_observed);
+  EXPECT_EQ(static_cast<int64_t>(fake->pairs.size()), n.frame_pairs_used);
+  EXPECT_EQ(n.measuredPairs(), n.frame_pairs_used + n.curve_pairs_observed);
+  EXPECT_NEAR(n.stage_ms_sum[0], static_cast<double>(n.measuredPairs()), 1e-9);
+  // Observed: past 0.4 m/s^2 (0.0267 rad/s at 15 m/s), within 3 deg/s; fed: within 0.4 m/s^2.
+  for (const PairMotion& m : fake->observed_motions) {
+    EXPECT_TRUE(m.yaw_rate_known);
+    EXPECT_GT(m.yaw_rate_rad_s * 15.0, 0.4);
+    EXPECT_LE(m.yaw_rate_rad_s, 3.0 * M_PI / 180.0);
+  }
+  for (const PairMotion& m : fake->motions) EXPECT_LE(std::abs(m.yaw_rate_rad_s) * 15.0, 0.4);
+  int observed = 0;
+  for (const FrameResult& r : results) {
+    EXPECT_FALSE(r.fed && r.observed);
+    if (!r.observed) continue;
+    ++observed;
+    EXPECT_EQ(r.gate, GateReason::kLateralAccelTooHigh);
+  }
+  EXPECT_EQ(observed, n.curve_pairs_observed);
 }
 
 TEST(Pipeline, StaleVehicleDataIsRejected) {

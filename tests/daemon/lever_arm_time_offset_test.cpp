@@ -55,6 +55,7 @@ struct DriveResult {
   /// behind the simulator's true body yaw rate, ms, and its scale: the fit
   /// visual = a + scale true + c d(true)/dt over the fed pairs, lag = -c / scale.
   double visual_lag_ms = NAN, visual_scale = NAN;
+  double visual_rms_deg_s = NAN;  ///< RMS residual of that fit, deg/s
   double wall_s = 0.0;
 };
 
@@ -74,6 +75,7 @@ void fitVisualLag(const std::map<int64_t, double>& visual, const std::map<int64_
   const Eigen::Vector3d c = X.topRows(n).colPivHouseholderQr().solve(y.head(n));
   r->visual_scale = c(1);
   r->visual_lag_ms = -1e3 * c(2) / c(1);
+  r->visual_rms_deg_s = std::sqrt((X.topRows(n) * c - y.head(n)).squaredNorm() / n) * 180.0 / M_PI;
 }
 
 /// Replays the drive as `vcalib replay` does (every CAN sample and frame in time order, 1 s of
@@ -103,7 +105,8 @@ DriveResult replay(const sim::Scenario& scenario) {
       const Calibration& c = pipeline->calibration();
       const int64_t i = static_cast<int64_t>(f->frame.sequence);
       if (i > 0) truth[i] = sim.pairTruth(i - 1, i).rate_V_rad_s.z();
-      if (f->fed && c.pair_rotation.valid) visual[i] = c.pair_rotation.rate_v_rad_s.z();
+      if ((f->fed || f->observed) && c.pair_rotation.valid)
+        visual[i] = c.pair_rotation.rate_v_rad_s.z();
       r.end_s = static_cast<double>(f->frame.t_ns) * 1e-9;
       if (r.end_s <= 30.0) {
         r.lever_arm_30s = c.lever_arm;
@@ -144,8 +147,8 @@ DriveResult replay(const sim::Scenario& scenario) {
               static_cast<long long>(sim.frameCount() - 1), r.wall_s);
   print("30 s", r.lever_arm_30s, r.offset_30s);
   print("end", r.lever_arm_end, r.offset_end);
-  std::printf("visual yaw rate vs the true one: scale %.3f, lag %.1f ms\n", r.visual_scale,
-              r.visual_lag_ms);
+  std::printf("visual yaw rate vs the true one: scale %.3f, lag %.1f ms, residual %.3f deg/s RMS\n",
+              r.visual_scale, r.visual_lag_ms, r.visual_rms_deg_s);
   return r;
 }
 
@@ -155,32 +158,26 @@ const DriveResult& mixedDriveResult() {
   return r;
 }
 
+// Issue 11's target.
 // GIVEN the 60 s mixed drive (curves of 1.1-2.6 deg/s both ways, real body motion, the camera
-// 1.8 m ahead of the rear axle, CAN stamps 50 ms late), replayed through the daemon's Pipeline
-// with the README's minimal configuration
+//   1.8 m ahead of the rear axle, CAN stamps 50 ms late), replayed through the daemon's Pipeline
+//   with the README's minimal configuration
 // WHEN it ends
-// THEN the lever arm is known and within 0.3 m of 1.8 m and the time offset is estimated (not
-// unknown). Disabled like the targets below: it renders 600 frames of the real scenario (~4 min
-// here, far more in the sanitizer build), and with the lateral-acceleration gate (0.4 m/s^2) and
-// the simulator's wall fix it ends at 2.17 m, std 0.16, `observing`, offset 46.2 ms, std 15.7
-// (2026-12-17, main after both; docs/BENCHMARKS.md). Run with --gtest_also_run_disabled_tests.
-TEST(LeverArmAndTimeOffset, DISABLED_LeverArmKnownNearTheTruthOnARenderedDrive) {
+// THEN the lever arm is known within 0.15 m of 1.8 m, and the time offset is estimated (not
+//   unknown). The curves beyond the lateral-acceleration gate (0.4 m/s^2: 1.6 deg/s here) are
+//   what make it known: without them (main before curve observation) it ended 1.655 m, std 0.187,
+//   observing. ~90 s here (600 rendered frames); not in the sanitizer build.
+TEST(LeverArmAndTimeOffset, LeverArmWithin15cmAfter60s) {
   const DriveResult& r = mixedDriveResult();
   EXPECT_GE(r.end_s, 59.5);
   EXPECT_EQ(r.lever_arm_end.status, ObservedStatus::kKnown);
-  EXPECT_NEAR(r.lever_arm_end.x_m, kLeverArmTruthM, 0.3);
+  EXPECT_NEAR(r.lever_arm_end.x_m, kLeverArmTruthM, 0.15);
   EXPECT_NE(r.offset_end.status, ObservedStatus::kUnknown);
 }
 
-// Issue 11's target (missed: docs/BENCHMARKS.md "Lever-arm and time-offset estimators").
-// GIVEN the mixed drive WHEN it ends THEN the lever arm is known within 0.15 m of 1.8 m
-TEST(LeverArmAndTimeOffset, DISABLED_LeverArmWithin15cmAfter60s) {
-  const DriveResult& r = mixedDriveResult();
-  EXPECT_EQ(r.lever_arm_end.status, ObservedStatus::kKnown);
-  EXPECT_NEAR(r.lever_arm_end.x_m, kLeverArmTruthM, 0.15);
-}
-
-// Issue 11's target (missed: the visual yaw rate lags the true one, see BENCHMARKS.md).
+// Issue 11's target, missed: 56.2 ms, std 10.5 (docs/BENCHMARKS.md). The visual yaw rate is
+// unbiased now (scale 0.998, lag 7 ms) but noisy (0.24 deg/s RMS per pair): 60 s of these curves
+// fix the offset only to ~10 ms. Run with --gtest_also_run_disabled_tests.
 // GIVEN the mixed drive WHEN it ends THEN the 50 ms offset is found within 5 ms
 TEST(LeverArmAndTimeOffset, DISABLED_TimeOffsetOf50msWithin5ms) {
   const DriveResult& r = mixedDriveResult();

@@ -35,6 +35,8 @@ void expectOneVerdictPerPair(const nlohmann::json& r) {
   for (const auto& [reason, n] : r["gate_rejections"].items()) rejected += n.get<int64_t>();
   EXPECT_EQ(r["frame_pairs"].get<int64_t>(), r["frames"].get<int64_t>() - 1);
   EXPECT_EQ(r["frame_pairs_used"].get<int64_t>() + rejected, r["frame_pairs"].get<int64_t>());
+  // The curve-observed pairs are among the lateral-acceleration rejections.
+  EXPECT_LE(r["curve_pairs_observed"].get<int64_t>(), counter(r, "lateral_accel_too_high"));
 }
 
 // A camera pose of KITTI poses.txt: rotation (camera axes in the world) and position.

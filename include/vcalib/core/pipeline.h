@@ -49,21 +49,29 @@ struct FrameResult {
   bool paired = false;  ///< a previous frame existed
   GateReason gate = GateReason::kPass;
   bool fed = false;  ///< the pair passed gating and was fed to the estimator
+  /// The pair failed only the lateral-acceleration gate and was measured for the curve
+  /// observers alone (lever arm, time offset; PairCalibrator::observeCurve), not for the
+  /// calibration.
+  bool observed = false;
   bool status_changed = false;
   bool drift_level_changed = false;
   IntervalMotion motion;    ///< vehicle motion over the pair's interval
-  double process_ms = 0.0;  ///< wall time in the estimator, ms (0 when not fed)
-  PairDiagnostics diag;     ///< estimator diagnostics of the pair (when fed)
+  double process_ms = 0.0;  ///< wall time in the estimator, ms (0 when neither fed nor observed)
+  PairDiagnostics diag;     ///< estimator diagnostics of the pair (when fed or observed)
 };
 
 /// Running totals of the pipeline.
 struct PipelineCounters {
-  int64_t frames = 0;                            ///< frames given to addFrame
-  int64_t frame_pairs = 0;                       ///< frame pairs judged (passed or rejected)
-  int64_t frame_pairs_used = 0;                  ///< pairs fed to the estimator
+  int64_t frames = 0;                ///< frames given to addFrame
+  int64_t frame_pairs = 0;           ///< frame pairs judged (passed or rejected)
+  int64_t frame_pairs_used = 0;      ///< pairs fed to the estimator
+  int64_t curve_pairs_observed = 0;  ///< pairs measured for the curve observers only (observed)
   std::array<int64_t, kGateReasonCount> gate{};  ///< rejections by GateReason
-  std::array<double, 4> stage_ms_sum{};          ///< estimator stage times summed over fed pairs
-  double process_ms_sum = 0.0;                   ///< estimator wall time over fed pairs
+  /// Estimator stage times and wall time, ms, summed over the measured pairs (fed and observed).
+  std::array<double, 4> stage_ms_sum{};
+  double process_ms_sum = 0.0;
+  /// The pairs the sums run over.
+  int64_t measuredPairs() const { return frame_pairs_used + curve_pairs_observed; }
 };
 
 /// Feed it vehicle samples and frames in time order; it pairs, gates and estimates.

@@ -106,6 +106,14 @@ class PairCalibrator {
   /// Feeds one gated frame pair (consecutive frames) and the vehicle motion over it.
   virtual const Calibration& feed(const Frame& prev, const Frame& cur, const PairMotion& motion,
                                   PairDiagnostics* diag = nullptr) = 0;
+  /// Measures a pair that the calibration must not use (a curve beyond the lateral-acceleration
+  /// gate) for what it tells of the curve alone: the pair rotation and the lever arm (see
+  /// CalibratorCore::observeCurve). By default nothing is measured.
+  virtual const Calibration& observeCurve(const Frame& /*prev*/, const Frame& /*cur*/,
+                                          const PairMotion& /*motion*/,
+                                          PairDiagnostics* /*diag*/ = nullptr) {
+    return calibration();
+  }
   virtual const Calibration& calibration() const = 0;
   virtual CalibratorState state() const = 0;
   /// Restores a persisted state; false (and *why) if it is incompatible or implausible.

@@ -52,6 +52,10 @@ class CalibratorCore {
 
   /// Feeds the measurement of one frame pair whose newest frame has time t_ns.
   const Calibration& update(int64_t t_ns, const PairMeasurement& measurement);
+  /// Feeds the measurement of a pair in a curve too sharp for the calibration (gated on its
+  /// lateral acceleration) to the curve observers only: the pair rotation (for the time offset)
+  /// and the lever-arm fit. The calibration filter, its counters and its status are untouched.
+  const Calibration& observeCurve(const PairMeasurement& measurement);
   /// Counts a frame pair rejected before measuring (e.g. by a gate), under `reason`.
   const Calibration& reject(int64_t t_ns, const std::string& reason);
 
@@ -76,8 +80,12 @@ class CalibratorCore {
     std::optional<double> estimate_height_m;  ///< likewise (none while no height is known)
   };
 
-  /// Feeds the lever-arm fit and returns the measurement corrected to the vehicle's forward axis.
-  Eigen::Matrix3d correctLeverArm(const PairMeasurement& m);
+  /// Sets calibration_.pair_rotation from the measurement (also when a later stage failed).
+  void setPairRotation(const PairMeasurement& m);
+  /// Feeds the lever-arm fit with a measured pair in a curve (no-op without a curvature).
+  void feedLeverArm(const PairMeasurement& m);
+  /// The measurement corrected to the vehicle's forward axis by the lever arm.
+  Eigen::Matrix3d correctLeverArm(const PairMeasurement& m) const;
   /// 1-sigma of the lever arm the curve correction uses, m.
   double leverArmStdM() const;
   /// The IEKF's part of update(): filter, CUSUM drift, phase (options.filter == kIekf).
