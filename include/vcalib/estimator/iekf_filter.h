@@ -158,7 +158,6 @@ class IekfFilter {
   Vector x_ = Vector::Zero();
   Matrix P_ = Matrix::Identity();
   std::optional<int64_t> last_t_ns_;
-  double last_rho_ = 0.0;  // the body nuisance's correlation over the last prediction
   int gated_in_row_ = 0;   // gated pairs, less two per accepted one (max_gated_in_row)
   Eigen::Vector4d body_sigma_;
   std::vector<IekfPair> bootstrap_;               // pair-level values (features dropped)
