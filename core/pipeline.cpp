@@ -82,7 +82,8 @@ void Pipeline::judge(const Frame& frame) {
   if (result_.gate != GateReason::kPass) ++counters_.gate[static_cast<int>(result_.gate)];
   // A curve too sharp for the calibration (the body rolls) still shows the lever arm and the
   // yaw rate: gatePair checks the lateral acceleration last, so every other gate passed.
-  result_.observed = result_.gate == GateReason::kLateralAccelTooHigh;
+  result_.observed =
+      result_.gate == GateReason::kLateralAccelTooHigh && calibrator_->observesCurves();
   if (result_.gate != GateReason::kPass && !result_.observed) {
     prev_ = frame;
     return;

@@ -39,6 +39,7 @@ class VcalibCalibrator final : public PairCalibrator {
         measurer_.measure(prev, cur, motion, core_.rotation(), core_.heightPrior(), diag);
     return core_.update(cur.t_ns, m);
   }
+  bool observesCurves() const override { return true; }
   const Calibration& observeCurve(const Frame& prev, const Frame& cur, const PairMotion& motion,
                                   PairDiagnostics* diag) override {
     return core_.observeCurve(

@@ -13,7 +13,8 @@ constexpr int64_t kMs = 1'000'000;
 // Records what it is fed; calibrated after `converge_after` pairs.
 class FakeCalibrator : public PairCalibrator {
  public:
-  explicit FakeCalibrator(int converge_after) : converge_after_(converge_after) {
+  explicit FakeCalibrator(int converge_after, bool observes_curves = true)
+      : converge_after_(converge_after), observes_curves_(observes_curves) {
     cal_.R_VtoC = rotationFromMounting({0, 5, 0});
   }
   const Calibration& feed(const Frame& prev, const Frame& cur, const PairMotion& motion,
@@ -29,6 +30,7 @@ class FakeCalibrator : public PairCalibrator {
       cal_.status = CalibrationStatus::kCalibrating;
     return cal_;
   }
+  bool observesCurves() const override { return observes_curves_; }
   const Calibration& observeCurve(const Frame& prev, const Frame& cur, const PairMotion& motion,
                                   PairDiagnostics* diag) override {
     observed_motions.push_back(motion);
@@ -57,6 +59,7 @@ class FakeCalibrator : public PairCalibrator {
 
  private:
   int converge_after_;
+  bool observes_curves_;
   Calibration cal_;
 };
 
@@ -198,6 +201,19 @@ TEST(Pipeline, PairsPastOnlyTheLateralAccelerationGateAreObservedNotFed) {
     EXPECT_EQ(r.gate, GateReason::kLateralAccelTooHigh);
   }
   EXPECT_EQ(observed, n.curve_pairs_observed);
+
+  // A calibrator that does not observe curves (the OpenCV baseline) is not asked to.
+  auto plain = std::make_unique<FakeCalibrator>(1000, false);
+  FakeCalibrator* plain_fake = plain.get();
+  Pipeline q(std::move(plain), options());
+  drive(
+      &q, 91, [](double) { return 15.0; },
+      [](double t) { return t < 1.0   ? 0.0
+                            : t < 2.0 ? 0.04
+                                      : 0.1; });
+  EXPECT_EQ(q.counters().curve_pairs_observed, 0);
+  EXPECT_TRUE(plain_fake->observed.empty());
+  EXPECT_EQ(q.gateRejections().at("lateral_accel_too_high"), rej.at("lateral_accel_too_high"));
 }
 
 TEST(Pipeline, StaleVehicleDataIsRejected) {

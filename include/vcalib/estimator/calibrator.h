@@ -108,7 +108,8 @@ class PairCalibrator {
                                   PairDiagnostics* diag = nullptr) = 0;
   /// Measures a pair that the calibration must not use (a curve beyond the lateral-acceleration
   /// gate) for what it tells of the curve alone: the pair rotation and the lever arm (see
-  /// CalibratorCore::observeCurve). By default nothing is measured.
+  /// CalibratorCore::observeCurve). By default nothing is measured (observesCurves() false).
+  virtual bool observesCurves() const { return false; }
   virtual const Calibration& observeCurve(const Frame& /*prev*/, const Frame& /*cur*/,
                                           const PairMotion& /*motion*/,
                                           PairDiagnostics* /*diag*/ = nullptr) {
