@@ -158,7 +158,7 @@ class IekfFilter {
   Vector x_ = Vector::Zero();
   Matrix P_ = Matrix::Identity();
   std::optional<int64_t> last_t_ns_;
-  int gated_in_row_ = 0;   // gated pairs, less two per accepted one (max_gated_in_row)
+  int gated_in_row_ = 0;  // gated pairs, less two per accepted one (max_gated_in_row)
   Eigen::Vector4d body_sigma_;
   std::vector<IekfPair> bootstrap_;               // pair-level values (features dropped)
   std::vector<PairFeatures> bootstrap_features_;  // their features, fed after the bootstrap
