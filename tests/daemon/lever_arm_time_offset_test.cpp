@@ -53,7 +53,8 @@ struct DriveResult {
   int64_t pairs_used = 0;
   /// Lag of the visual yaw rate (Calibration::pair_rotation, what TimeOffsetEstimator is fed)
   /// behind the simulator's true body yaw rate, ms, and its scale: the fit
-  /// visual = a + scale true + c d(true)/dt over the fed pairs, lag = -c / scale.
+  /// visual = a + scale true + c d(true)/dt over the fed and curve-observed pairs, lag = -c /
+  /// scale.
   double visual_lag_ms = NAN, visual_scale = NAN;
   double visual_rms_deg_s = NAN;  ///< RMS residual of that fit, deg/s
   double wall_s = 0.0;
