@@ -87,6 +87,7 @@ GateReason gatePair(const Frame& prev, const Frame& cur, const IntervalMotion& m
   if (!gateSpeed(motion, options)) return GateReason::kSpeedTooLow;
   if (!gateYawRate(motion, options)) return GateReason::kYawRateTooHigh;
   if (!gateAccel(motion, options)) return GateReason::kAccelTooHigh;
+  // Last: Pipeline measures a pair that fails only this gate for the curve observers.
   if (!gateLateralAccel(motion, options)) return GateReason::kLateralAccelTooHigh;
   return GateReason::kPass;
 }
