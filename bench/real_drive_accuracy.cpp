@@ -48,12 +48,14 @@ void printTruth(const char* drive, const KittiDriveTruth& truth, const RealDrive
   std::printf(
       "%s: %zu frames, %zu lidar scans; truth mounting yaw %.3f pitch %.3f roll %.3f deg (up from "
       "%s), height %.4f m; motion direction scatter %.3f deg RMS over %d frames; eligible pairs "
-      "%lld; lidar odometry's motion direction %s deg from OXTS's, %s deg above the road plane\n",
+      "%lld; lidar odometry's motion direction %s deg from OXTS's, %s deg above the road plane; "
+      "OXTS yaw rate %.1f ms late against its heading\n",
       drive, truth.frames.size(), truth.roads.size(), a.yaw_deg, a.pitch_deg, a.roll_deg,
       ref.up_from_lidar ? "lidar" : "the IMU", ref.height_m, std::sqrt(sum2 / std::max(n, 1)), n,
       static_cast<long long>(ref.eligible_pairs),
       lidar ? number(vcalib::test::angleDeg(*lidar, ref.forward_C), "%.3f").c_str() : "n/a",
-      lidar ? number(std::asin(lidar->dot(ref.up_C)) * 180.0 / M_PI, "%+.3f").c_str() : "n/a");
+      lidar ? number(std::asin(lidar->dot(ref.up_C)) * 180.0 / M_PI, "%+.3f").c_str() : "n/a",
+      vcalib::test::yawRateLagMs(truth));
 }
 
 }  // namespace
@@ -113,17 +115,19 @@ int main(int argc, char** argv) {
             std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         const ReplayScore s = vcalib::test::scoreReplay(result, ref, truth.t0_s);
         char row[512];
-        std::snprintf(
-            row, sizeof row,
-            "| %s | %s | %s | %s | %.3f | %s | %s | %s | %.3f | %+.3f / %+.3f / %+.3f "
-            "| %lld / %lld | %s | %.0f |\n",
-            drive + 11, gating.name, method, s.status.c_str(), s.motion_dir_err_deg,
-            number(s.motion_dir_lidar_err_deg, "%.3f").c_str(),
-            number(s.road_normal_err_deg, "%.3f").c_str(),
-            number(s.height_err_pct, "%+.2f").c_str(), s.rotation_err_deg, s.mount_err_ypr_deg(0),
-            s.mount_err_ypr_deg(1), s.mount_err_ypr_deg(2), static_cast<long long>(s.pairs_used),
-            static_cast<long long>(s.pairs_eligible),
-            s.first_calibrated_s ? number(s.first_calibrated_s, "%.1f").c_str() : "never", wall_s);
+        std::snprintf(row, sizeof row,
+                      "| %s | %s | %s | %s | %.3f | %s | %s | %s | %.3f | %+.3f / %+.3f / %+.3f "
+                      "| %lld / %lld | %s | %s %s (std %s) | %.0f |\n",
+                      drive + 11, gating.name, method, s.status.c_str(), s.motion_dir_err_deg,
+                      number(s.motion_dir_lidar_err_deg, "%.3f").c_str(),
+                      number(s.road_normal_err_deg, "%.3f").c_str(),
+                      number(s.height_err_pct, "%+.2f").c_str(), s.rotation_err_deg,
+                      s.mount_err_ypr_deg(0), s.mount_err_ypr_deg(1), s.mount_err_ypr_deg(2),
+                      static_cast<long long>(s.pairs_used),
+                      static_cast<long long>(s.pairs_eligible),
+                      s.first_calibrated_s ? number(s.first_calibrated_s, "%.1f").c_str() : "never",
+                      s.time_offset_status.c_str(), number(s.time_offset_ms, "%.1f").c_str(),
+                      number(s.time_offset_std_ms, "%.1f").c_str(), wall_s);
         rows += row;
         rejections += std::string("- ") + (drive + 11) + ", " + gating.name + ", " + method +
                       ": gate " + result["gate_rejections"].dump() + ", estimator " +
@@ -159,8 +163,8 @@ int main(int argc, char** argv) {
   std::printf(
       "\n| drive | gating | method | status | motion dir err (deg) | vs lidar odometry (deg) "
       "| road normal err (deg) | height err (%%) | R_e err (deg) | yaw / pitch / roll err (deg) "
-      "| pairs used / eligible | first calibrated (s) | wall (s) "
-      "|\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n%s\nRejections:\n%s",
+      "| pairs used / eligible | first calibrated (s) | time offset (ms) | wall (s) "
+      "|\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n%s\nRejections:\n%s",
       rows.c_str(), rejections.c_str());
   std::printf(
       "\nFrom five starts (defaults), motion dir / road normal / height err / first calibrated:\n\n"

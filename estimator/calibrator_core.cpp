@@ -216,10 +216,10 @@ const Calibration& CalibratorCore::reject(int64_t t_ns, const std::string& reaso
 void CalibratorCore::setPairRotation(const PairMeasurement& m) {
   // The pair's rotation is known from the epipolar stage on, also when a later stage failed.
   PairRotation& pr = calibration_.pair_rotation;
-  pr.valid = m.omega_c.has_value() && m.rate_v_rad_s.allFinite();
+  pr.valid = m.rate_v_rad_s && m.rate_v_rad_s->allFinite();
   pr.t0_ns = m.t0_ns;
   pr.t1_ns = m.t1_ns;
-  pr.rate_v_rad_s = pr.valid ? m.rate_v_rad_s : Eigen::Vector3d::Zero();
+  pr.rate_v_rad_s = pr.valid ? *m.rate_v_rad_s : Eigen::Vector3d::Zero();
 }
 
 const Calibration& CalibratorCore::observeCurve(const PairMeasurement& m) {

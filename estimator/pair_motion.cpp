@@ -206,9 +206,23 @@ PairMotionResult estimatePairMotion(const std::vector<Eigen::Vector2d>& m_prev,
     t = R_half * res.translation.t_c;
     refineJoint(m_prev, m_cur, use, focal_px, omega_prior_c, prior_info, gate, o, &omega, &t);
   }
-  if (o.estimate_rotation) res.omega_seen_c = omega;
+  if (o.estimate_rotation) {
+    res.omega_seen_c = omega;
+    // The same refinement from there without the prior: the rotation of the tracks alone.
+    std::vector<int> use;
+    for (size_t i = 0; i < n; ++i)
+      if (res.translation.inlier[i]) use.push_back(static_cast<int>(i));
+    // Two Gauss-Newton steps: it starts next to its minimum.
+    PairMotionOptions two_steps = o;
+    two_steps.refine_iterations = 2;
+    Eigen::Vector3d tracks = omega, t_tracks = res.R_half * res.translation.t_c;
+    refineJoint(m_prev, m_cur, use, focal_px, Eigen::Vector3d::Zero(), Eigen::Matrix3d::Zero(),
+                gate, two_steps, &tracks, &t_tracks);
+    if (tracks.allFinite() && tracks.norm() <= o.max_rotation_rad) res.omega_tracks_c = tracks;
+  }
   if (keep_first) {
     first.omega_seen_c = res.omega_seen_c;
+    first.omega_tracks_c = res.omega_tracks_c;
     first.road_R_half = res.road_R_half;
     first.road_t_c = res.road_t_c;
     return first;

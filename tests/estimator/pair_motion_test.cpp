@@ -163,6 +163,28 @@ TEST(PairMotion, WithoutRefinementThePriorAloneDerotates) {
   }
 }
 
+// GIVEN noise-free tracks of front-camera pairs turning by 0.3 deg about the up axis, and a prior
+//   of 0.2 deg (a yaw rate stamped late in a curve that tightens)
+// WHEN estimated with the default options
+// THEN the rotation of the tracks alone is the true one (1e-6 deg), free of the prior, while the
+//   rotation measured under the prior is pulled toward it by more than 0.001 deg (the time offset
+//   measured from it would follow the CAN's timing)
+TEST(PairMotion, TheTracksAloneRotationIgnoresTheCanPrior) {
+  std::mt19937_64 rng(14);
+  for (int trial = 0; trial < 5; ++trial) {
+    const test::SyntheticMount mnt = test::randomMount(rng, 0, 5);
+    const Eigen::Vector3d up = mnt.R_VtoC.col(2);
+    const Eigen::Vector3d w = 0.3 * kDeg * up, prior = 0.2 * kDeg * up;
+    const RotatedPair s = scene(rng, mnt, w);
+    const PairMotionResult p = estimatePairMotion(s.m_prev, s.m_cur, kFocal, prior, up, kDt,
+                                                  -mnt.R_VtoC.col(0), PairMotionOptions{});
+    ASSERT_TRUE(p.ok) << p.rejection;
+    ASSERT_TRUE(p.omega_seen_c && p.omega_tracks_c);
+    EXPECT_LT((*p.omega_tracks_c - w).norm() / kDeg, 1e-6);
+    EXPECT_GT(up.dot(w - *p.omega_seen_c) / kDeg, 1e-3);
+  }
+}
+
 // GIVEN 0.3 px track noise and 25% gross mismatches on front cameras pitching by 0.1 deg
 // WHEN estimated from a yaw-only prior, and with the pure-translation model
 // THEN every mismatch more than 3 px off its true epipolar line is an outlier; the median

@@ -308,6 +308,48 @@ double angleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   return std::atan2(a.cross(b).norm(), a.dot(b)) * 180.0 / M_PI;
 }
 
+double yawRateLagMs(const KittiDriveTruth& truth) {
+  const std::vector<KittiFrameTruth>& f = truth.frames;
+  const size_t n = f.size();
+  if (n < 20) return NAN;
+  std::vector<double> integral(n, 0.0);  // of the rate from the first record, trapezoids
+  for (size_t k = 1; k < n; ++k)
+    integral[k] = integral[k - 1] +
+                  0.5 * (f[k - 1].yaw_rate_rad_s + f[k].yaw_rate_rad_s) * (f[k].t_s - f[k - 1].t_s);
+  auto integralAt = [&](double t) {
+    const auto it = std::upper_bound(f.begin(), f.end(), t,
+                                     [](double v, const KittiFrameTruth& r) { return v < r.t_s; });
+    const size_t k = std::clamp<size_t>(static_cast<size_t>(it - f.begin()), 1, n - 1) - 1;
+    const double tau = t - f[k].t_s, span = f[k + 1].t_s - f[k].t_s;
+    const double w0 = f[k].yaw_rate_rad_s, w1 = f[k + 1].yaw_rate_rad_s;
+    return integral[k] + w0 * tau + (w1 - w0) * tau * tau / (2.0 * span);
+  };
+  constexpr int kMaxLagMs = 200;
+  std::vector<double> cost;
+  for (int lag_ms = -kMaxLagMs; lag_ms <= kMaxLagMs; ++lag_ms) {
+    const double lag = 1e-3 * lag_ms;
+    double sum = 0.0;
+    int count = 0;
+    for (size_t k = 0; k + 1 < n; ++k) {
+      const double a = f[k].t_s + lag, b = f[k + 1].t_s + lag;
+      if (a < f.front().t_s || b > f.back().t_s || !(b > a)) continue;
+      double dh = f[k + 1].heading_rad - f[k].heading_rad;
+      dh = std::remainder(dh, 2.0 * M_PI);
+      const double e = dh / (f[k + 1].t_s - f[k].t_s) - (integralAt(b) - integralAt(a)) / (b - a);
+      sum += e * e;
+      ++count;
+    }
+    cost.push_back(count > 0 ? sum / count : INFINITY);
+  }
+  const size_t j = static_cast<size_t>(std::min_element(cost.begin(), cost.end()) - cost.begin());
+  double lag_ms = static_cast<double>(j) - kMaxLagMs;
+  if (j > 0 && j + 1 < cost.size()) {
+    const double denom = cost[j - 1] - 2.0 * cost[j] + cost[j + 1];
+    if (denom > 0) lag_ms += 0.5 * (cost[j - 1] - cost[j + 1]) / denom;
+  }
+  return lag_ms;
+}
+
 int64_t eligiblePairs(const KittiDriveTruth& truth, double min_speed_m_s, double max_yaw_rate_rad_s,
                       double max_accel_m_s2) {
   int64_t n = 0;

@@ -87,6 +87,15 @@ Eigen::Matrix3d vcsToCamera(const Eigen::Vector3d& forward_C, const Eigen::Vecto
 /// Angle between two directions, degrees.
 double angleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b);
 
+/// How late the OXTS yaw rate (wu) is stamped against the OXTS heading (yaw) it should be the
+/// derivative of, ms (positive: the rate describes an earlier instant than its stamp): the lag L
+/// in [-200, 200] ms minimising the RMS difference between each record interval's heading change
+/// per second and the mean of the linearly interpolated rate over the interval shifted by L
+/// (1 ms grid, parabola through the three best). The OXTS heading being synchronous with the
+/// images (KITTI's timestamps), this is the camera-to-yaw-rate time offset a replay should find.
+/// NaN with fewer than 20 records.
+double yawRateLagMs(const KittiDriveTruth& truth);
+
 /// Frame pairs (k, k+1) a calibration may use: mean OXTS speed >= min_speed_m_s, |mean yaw rate|
 /// <= max_yaw_rate_rad_s and |mean acceleration| <= max_accel_m_s2 over the two frames.
 int64_t eligiblePairs(const KittiDriveTruth& truth, double min_speed_m_s, double max_yaw_rate_rad_s,

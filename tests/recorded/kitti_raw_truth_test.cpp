@@ -119,6 +119,28 @@ TEST(KittiRawTruth, SpeedYawRateAndEligibilityMatchTheReadme) {
 // WHEN the plane is fitted with an identity velodyne-to-camera calibration
 // THEN the normal is within 0.05 deg of the truth and the height within 5 mm: the clutter is
 //   rejected
+// GIVEN 15 s of records at 10 Hz (+-5 ms jitter) of a heading that weaves (0.4 Hz, 3 deg/s peak)
+//   and a yaw rate that is its derivative 40 ms earlier
+// WHEN the lag is fitted
+// THEN it is 40 ms within 1 ms; with the rate unshifted, 0 within 1 ms
+TEST(KittiRawTruth, YawRateLagOfASyntheticDrive) {
+  for (const double lag_s : {0.04, 0.0}) {
+    KittiDriveTruth truth;
+    std::mt19937_64 rng(3);
+    std::uniform_real_distribution<double> jitter(-0.005, 0.005);
+    const double w = 2.0 * M_PI * 0.4, amp = 3.0 * M_PI / 180.0;
+    for (int k = 0; k < 150; ++k) {
+      KittiFrameTruth f;
+      f.t_s = 0.1 * k + jitter(rng);
+      // About pi, wrapped into [-pi, pi] as OXTS gives it: the fit unwraps.
+      f.heading_rad = std::remainder(amp / w * std::sin(w * f.t_s) + 3.13, 2.0 * M_PI);
+      f.yaw_rate_rad_s = amp * std::cos(w * (f.t_s - lag_s));
+      truth.frames.push_back(f);
+    }
+    EXPECT_NEAR(yawRateLagMs(truth), 1e3 * lag_s, 1.0);
+  }
+}
+
 TEST(KittiRawTruth, PlaneFitRejectsClutter) {
   KittiDriveTruth calib;
   calib.R_VeloToC.setIdentity();

@@ -65,6 +65,11 @@ ReplayScore scoreReplay(const nlohmann::json& r, const RealDriveReference& ref, 
       Eigen::Vector3d(estimate.yaw_deg, estimate.pitch_deg, estimate.roll_deg) - truth_ypr;
   s.pairs_used = r["frame_pairs_used"].get<int64_t>();
   s.pairs_eligible = ref.eligible_pairs;
+  s.time_offset_status = r["time_offset_status"].get<std::string>();
+  if (r["time_offset_ms"].is_number()) {
+    s.time_offset_ms = r["time_offset_ms"].get<double>();
+    s.time_offset_std_ms = r["time_offset_std_ms"].get<double>();
+  }
   for (const nlohmann::json& e : r["timeline"]) {
     if (e["status"].get<std::string>() == "calibrated") {
       s.first_calibrated_s = e["t"].get<double>() - t0_s;

@@ -72,6 +72,8 @@ struct ReplayScore {
   int64_t pairs_used = 0;                    ///< frame_pairs_used
   int64_t pairs_eligible = 0;                ///< RealDriveReference::eligible_pairs
   std::optional<double> first_calibrated_s;  ///< first "calibrated" entry, s from the drive start
+  std::string time_offset_status;            ///< the estimated camera-to-CAN offset's status
+  std::optional<double> time_offset_ms, time_offset_std_ms;  ///< none while it is unknown
   /// Timeline entries from the first "calibrated" on with a published uncertainty, and per axis
   /// (yaw, pitch, roll of the mounting) the fraction whose truth lies within 1.96 std_deg; the
   /// mean NEES of the three angles over them (3 for a consistent filter).

@@ -31,8 +31,11 @@ struct PairMeasurement {
   /// s t (valid from the epipolar stage on, i.e. also when a later stage rejects the pair; empty
   /// for the pure-translation model: PairMotionResult::omega_seen_c).
   std::optional<Eigen::Vector3d> omega_c;
-  /// The same as body rates about VCS x, y, z (roll, pitch, yaw rate), rad/s, through the prior.
-  Eigen::Vector3d rate_v_rad_s = Eigen::Vector3d::Zero();
+  /// Body rates about VCS x, y, z (roll, pitch, yaw rate), rad/s, through the prior mounting,
+  /// from the rotation of the tracks alone (PairMotionResult::omega_tracks_c, no CAN prior):
+  /// what the camera-to-CAN time offset is measured from. Empty where omega_c is, or when that
+  /// refinement failed.
+  std::optional<Eigen::Vector3d> rate_v_rad_s;
   /// Path curvature yaw rate / speed from the vehicle data, 1/m (empty without a speed).
   std::optional<double> curvature_1_m;
   /// Lateral acceleration speed x yaw rate from the vehicle data, m/s^2, positive in a left curve

@@ -29,7 +29,9 @@ struct TimeOffsetOptions {
   /// Time constant of the exponential forgetting of old visual samples, ns (60 s: about the
   /// information of the last 2 minutes).
   int64_t memory_ns = 60'000'000'000;
-  int64_t max_can_gap_ns = 100'000'000;  ///< a longer CAN gap makes the pairs around it unusable
+  /// A longer CAN gap makes the pairs around it unusable (the daemon sets it from
+  /// gating.max_vehicle_gap_ms: 10 Hz OXTS, 100-110 ms apart, is then usable)
+  int64_t max_can_gap_ns = 200'000'000;
   /// A pair may arrive this long after the CAN samples of its time (processing latency); the CAN
   /// buffer spans this plus max_lag.
   int64_t max_pair_latency_ns = 2'000'000'000;
