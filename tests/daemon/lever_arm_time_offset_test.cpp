@@ -179,7 +179,7 @@ TEST(LeverArmAndTimeOffset, LeverArmWithin15cmAfter60s) {
 // Issue 11's target, missed: 68.5 ms, std 9.7 (docs/BENCHMARKS.md). The tracks' own yaw rate
 // (scale 0.993, lag -11 ms) is noisy on the renderer (0.33 deg/s RMS per pair): 60 s of these
 // curves fix the offset only to ~10 ms (on KITTI 0013 the same estimate is 7 ms from the OXTS
-// truth: RealDrive.Drive0013TimeOffsetMatchesTheOxtsYawRateLag). Run with
+// truth: RealDrive.TimeOffsetMatchesTheOxtsYawRateLag). Run with
 // --gtest_also_run_disabled_tests.
 // GIVEN the mixed drive WHEN it ends THEN the 50 ms offset is found within 5 ms
 TEST(LeverArmAndTimeOffset, DISABLED_TimeOffsetOf50msWithin5ms) {

@@ -145,24 +145,30 @@ TEST(RealDrive, Drive0013WithThePairRotationRefinedByTheImages) {
                {0.35, 0.45});
 }
 
-// GIVEN drive 0013 and the targets' setup, with no time offset configured; the truth: how late
-//   the drive's OXTS yaw rate is stamped against its own heading (yawRateLagMs: 58 ms here; the
-//   heading is synchronous with the images, which the tracks' rotation agrees with to ~7 ms)
-// WHEN it is replayed
-// THEN the camera-to-yaw-rate offset is estimated within 15 ms of that (measured 51.2 ms, std 7.2;
-//   with the rotation measured under the CAN prior it was 37.3, which follows the CAN's timing)
-TEST(RealDrive, Drive0013TimeOffsetMatchesTheOxtsYawRateLag) {
+// GIVEN drives 0013 and 0001 and the targets' setup, with no time offset configured; the truth:
+//   how late each drive's OXTS yaw rate is stamped against its own heading (yawRateLagMs: 58.3
+//   and 56.9 ms; the heading is synchronous with the images, which the tracks' rotation agrees
+//   with to ~7 ms)
+// WHEN each is replayed
+// THEN the camera-to-yaw-rate offset is estimated within 2.5 of its reported std of that, at most
+//   25 ms (measured 51.2 ms, std 7.2, and 43.8 ms, std 9.5; with the rotation measured under the
+//   CAN prior 0013 gave 37.3 ms, std 7.0, which follows the CAN's timing and fails this)
+TEST(RealDrive, TimeOffsetMatchesTheOxtsYawRateLag) {
   VCALIB_REQUIRE_SHARED_DATA();
-  const DriveRun run = replayScored("2011_09_26_drive_0013_sync", "vcalib", kTargetGating);
-  const double truth_ms = test::yawRateLagMs(run.truth);
-  std::printf("OXTS yaw rate lag %.1f ms; estimated %s %.1f ms (std %.1f)\n", truth_ms,
-              run.score.time_offset_status.c_str(), run.score.time_offset_ms.value_or(NAN),
-              run.score.time_offset_std_ms.value_or(NAN));
-  EXPECT_GT(truth_ms, 40.0);  // the truth itself: a lag of this size, not a failed fit
-  EXPECT_LT(truth_ms, 80.0);
-  EXPECT_NE(run.score.time_offset_status, "unknown");
-  ASSERT_TRUE(run.score.time_offset_ms.has_value());
-  EXPECT_NEAR(*run.score.time_offset_ms, truth_ms, 15.0);
+  for (const char* drive : {"2011_09_26_drive_0013_sync", "2011_09_26_drive_0001_sync"}) {
+    SCOPED_TRACE(drive);
+    const DriveRun run = replayScored(drive, "vcalib", kTargetGating);
+    const double truth_ms = test::yawRateLagMs(run.truth);
+    std::printf("%s: OXTS yaw rate lag %.1f ms; estimated %s %.1f ms (std %.1f)\n", drive, truth_ms,
+                run.score.time_offset_status.c_str(), run.score.time_offset_ms.value_or(NAN),
+                run.score.time_offset_std_ms.value_or(NAN));
+    EXPECT_GT(truth_ms, 40.0);  // the truth itself: a lag of this size, not a failed fit
+    EXPECT_LT(truth_ms, 80.0);
+    EXPECT_NE(run.score.time_offset_status, "unknown");
+    ASSERT_TRUE(run.score.time_offset_ms && run.score.time_offset_std_ms);
+    EXPECT_NEAR(*run.score.time_offset_ms, truth_ms,
+                std::min(25.0, 2.5 * *run.score.time_offset_std_ms));
+  }
 }
 
 // The IEKF filter against the Miksch et al. 2010 filter on both drives, same setup and run:

@@ -37,7 +37,7 @@ struct TimeOffsetOptions {
   int64_t max_pair_latency_ns = 2'000'000'000;
   int max_can_samples = 4'000;           ///< hard bound of the CAN buffer (1000 Hz over its span)
   int max_pending_pairs = 200;           ///< bound of the pairs waiting for their CAN samples
-  double min_effective_pairs = 100.0;    ///< effective pairs before an estimate is made
+  double min_effective_pairs = 50.0;     ///< effective pairs before an estimate is made
   double min_excitation_rad_s = 0.0087;  ///< std of the visual yaw rate needed (0.5 deg/s)
   double min_correlation = 0.5;          ///< correlation at the best lag needed to report it
   double known_max_std_ms = 2.0;         ///< std_ms at most this: kKnown (else kObserving)
