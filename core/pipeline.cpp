@@ -20,6 +20,10 @@ bool PipelineOptions::isValid(std::string* why) const {
     if (why) *why = "vehicle.time_offset_ms: must be in [-1000, 1000]";
     return false;
   }
+  if (!(apply_time_offset_max_std_ms > 0.0 && std::isfinite(apply_time_offset_max_std_ms))) {
+    if (why) *why = "pipeline: apply_time_offset_max_std_ms must be positive";
+    return false;
+  }
   return gating.isValid(why) && vehicle_buffer.isValid(why) && drift.isValid(why) &&
          time_offset.isValid(why);
 }
@@ -29,13 +33,12 @@ Pipeline::Pipeline(std::unique_ptr<PairCalibrator> calibrator, const PipelineOpt
       options_(options),
       vehicle_(options.vehicle_buffer),
       drift_(options.drift, options.drift_reference),
-      time_offset_(options.time_offset) {}
+      time_offset_(options.time_offset),
+      applied_offset_ns_(options.vehicle_time_offset_ns) {}
 
 void Pipeline::addVehicleSample(const VehicleSample& sample) {
-  VehicleSample s = sample;
-  s.t_ns = frameClockNs(sample.t_ns);
-  vehicle_.push(s);
-  advanceClock(s.t_ns);
+  vehicle_.push(sample);
+  advanceClock(frameClockNs(sample.t_ns));
   // The estimator sees the CAN stamps as they are: it estimates the whole offset.
   if (sample.has_yaw_rate) time_offset_.addCanSample({sample.t_ns, sample.yaw_rate_rad_s});
 }
@@ -53,7 +56,7 @@ void Pipeline::advanceClock(int64_t now_ns) {
 bool Pipeline::frontReady() const {
   const Frame& f = pending_.front();
   if (!prev_ || !options_.gating.require_vehicle || ended_ || pending_.size() > kMaxPendingFrames ||
-      vehicle_.covers(f.t_ns))
+      vehicle_.covers(f.t_ns + applied_offset_ns_))
     return true;
   // now_ns_ >= f.t_ns (addFrame advanced the clock): the unsigned difference is exact.
   return static_cast<uint64_t>(now_ns_) - static_cast<uint64_t>(f.t_ns) >=
@@ -77,7 +80,9 @@ void Pipeline::judge(const Frame& frame) {
   result_.paired = true;
   ++counters_.frame_pairs;
   const Frame& prev = *prev_;
-  if (frame.t_ns > prev.t_ns) result_.motion = vehicle_.motion(prev.t_ns, frame.t_ns);
+  if (frame.t_ns > prev.t_ns)
+    result_.motion =
+        vehicle_.motion(prev.t_ns + applied_offset_ns_, frame.t_ns + applied_offset_ns_);
   result_.gate = gatePair(prev, frame, result_.motion, options_.gating);
   if (result_.gate != GateReason::kPass) ++counters_.gate[static_cast<int>(result_.gate)];
   // A curve too sharp for the calibration (the body rolls) still shows the lever arm and the
@@ -102,9 +107,15 @@ void Pipeline::judge(const Frame& frame) {
   for (int i = 0; i < 4; ++i) counters_.stage_ms_sum[i] += result_.diag.stage_ms[i];
   result_.status_changed = c.status != before;
   if (result_.fed) result_.drift_level_changed = drift_.update(c);
-  if (c.pair_rotation.valid)
+  if (c.pair_rotation.valid) {
     time_offset_.addVisualSample(
         {c.pair_rotation.t0_ns, c.pair_rotation.t1_ns, c.pair_rotation.rate_v_rad_s.z()});
+    const TimeOffsetEstimate& o = time_offset_.estimate();
+    if (options_.apply_estimated_time_offset && o.status != ObservedStatus::kUnknown &&
+        o.std_ms <= options_.apply_time_offset_max_std_ms)
+      applied_offset_ns_ = std::clamp<int64_t>(std::llround(o.offset_ms * 1e6),
+                                               -kMaxVehicleTimeOffsetNs, kMaxVehicleTimeOffsetNs);
+  }
   prev_ = frame;
 }
 
@@ -126,6 +137,7 @@ ExtrinsicsExtras Pipeline::extras() const {
   e.rejections = gateRejections();
   e.time_offset = time_offset_.estimate();
   e.time_offset_configured_ms = 1e-6 * static_cast<double>(options_.vehicle_time_offset_ns);
+  e.time_offset_applied_ms = 1e-6 * static_cast<double>(applied_offset_ns_);
   e.filter = options_.filter;
   return e;
 }

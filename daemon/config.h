@@ -47,6 +47,10 @@ struct VehicleConfig {
   std::string dbc_path;          ///< DBC file (can:)
   VehicleSignalConfig signals;   ///< DBC signal mapping (defaults to the simulated car for sim:)
   int64_t time_offset_ns = 0;    ///< t_can = t_frame + offset for the same instant (time_offset_ms)
+  /// Read the vehicle data with the estimated offset once its std is within
+  /// apply_time_offset_max_std_ms (apply_estimated_time_offset).
+  bool apply_estimated_time_offset = false;
+  double apply_time_offset_max_std_ms = 10.0;
 };
 
 /// `output:` — LCM.

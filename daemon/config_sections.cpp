@@ -180,6 +180,11 @@ void parseVehicle(Ctx* ctx, Map m, VehicleConfig* v) {
   if (check(ctx, m, "time_offset_ms", std::abs(offset_ms) * 1e6 <= kMaxVehicleTimeOffsetNs,
             "must be in [-1000, 1000]"))
     v->time_offset_ns = std::llround(offset_ms * 1e6);
+  m.boolean("apply_estimated_time_offset", &v->apply_estimated_time_offset);
+  m.number("apply_time_offset_max_std_ms", &v->apply_time_offset_max_std_ms);
+  check(ctx, m, "apply_time_offset_max_std_ms",
+        v->apply_time_offset_max_std_ms > 0 && v->apply_time_offset_max_std_ms <= 1000,
+        "must be in (0, 1000]");
   if (v->source == VehicleConfig::Source::kCan && ctx->ok()) {
     check(ctx, m, "dbc", !v->dbc_path.empty(), "required for a can: source");
     check(ctx, m, "speed_signals", !v->signals.speed_signals.empty(),

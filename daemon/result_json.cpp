@@ -105,6 +105,7 @@ json resultJson(const Pipeline& p, const std::vector<TimelineEntry>& timeline,
   j["time_offset_status"] = toString(t.status);
   j["time_offset_sign"] = "t_can = t_frame + time_offset_ms";
   j["time_offset_configured_ms"] = p.extras().time_offset_configured_ms;
+  j["time_offset_applied_ms"] = p.extras().time_offset_applied_ms;
   j["time_offset_excitation_deg_s"] = t.excitation_rad_s * (180.0 / M_PI);
   json tl = json::array();
   for (const TimelineEntry& e : timeline) {

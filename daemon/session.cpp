@@ -73,6 +73,8 @@ std::unique_ptr<Pipeline> makePipeline(const DaemonConfig& config, const CameraM
   o.nominal = config.nominal;
   o.gating = config.gating;
   o.vehicle_time_offset_ns = config.vehicle.time_offset_ns;
+  o.apply_estimated_time_offset = config.vehicle.apply_estimated_time_offset;
+  o.apply_time_offset_max_std_ms = config.vehicle.apply_time_offset_max_std_ms;
   // The yaw-rate series the offset is measured on is usable where the gates call it fresh.
   o.time_offset.max_can_gap_ns = config.gating.max_vehicle_gap_ns;
   o.drift = config.drift;

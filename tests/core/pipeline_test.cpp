@@ -2,6 +2,7 @@
 #include "vcalib/core/pipeline.h"
 
 #include <cmath>
+#include <functional>
 
 #include <gtest/gtest.h>
 
@@ -23,6 +24,12 @@ class FakeCalibrator : public PairCalibrator {
     pairs.emplace_back(prev.sequence, cur.sequence);
     ++cal_.frame_pairs_fed;
     cal_.t_ns = cur.t_ns;
+    if (visual_yaw_rate) {
+      cal_.pair_rotation.valid = true;
+      cal_.pair_rotation.t0_ns = prev.t_ns;
+      cal_.pair_rotation.t1_ns = cur.t_ns;
+      cal_.pair_rotation.rate_v_rad_s = {0.0, 0.0, visual_yaw_rate(prev.t_ns, cur.t_ns)};
+    }
     if (diag) diag->stage_ms[0] = 1.0;
     if (cal_.frame_pairs_fed >= converge_after_)
       cal_.status = CalibrationStatus::kCalibrated;
@@ -54,6 +61,8 @@ class FakeCalibrator : public PairCalibrator {
     cal_.frame_pairs_fed = s.measurements;
     return true;
   }
+  /// When set: the pair's visual yaw rate (mean over [t0, t1]), published as pair_rotation.
+  std::function<double(int64_t, int64_t)> visual_yaw_rate;
   std::vector<PairMotion> motions, observed_motions;
   std::vector<std::pair<uint64_t, uint64_t>> pairs, observed;
 
@@ -482,6 +491,48 @@ TEST(Pipeline, TimeOffsetMovesVehicleSamplesOntoTheFrameClock) {
     EXPECT_NEAR(shifted[i].accel_m_s2, ref[i].accel_m_s2, 1e-9);
     EXPECT_EQ(shifted[i].speed_gap_ns, ref[i].speed_gap_ns);
     EXPECT_GT(std::abs(uncorrected[i].speed_m_s - ref[i].speed_m_s), 0.07);
+  }
+}
+
+// GIVEN a weaving drive (yaw rate 2 deg/s x sin(2 pi 0.3 Hz t), 10 m/s) whose CAN stamps are 40 ms
+//   late, the images' yaw rate exact, no offset configured
+// WHEN it goes through a pipeline with vehicle.apply_estimated_time_offset on, and one with it off
+// THEN with it on the vehicle data is read with the estimate (40 ms within 1 ms) once it is in,
+//   and the pairs' CAN yaw rate before the end matches the images' within 0.5%; with it off the
+//   estimate is the same and the applied offset stays the configured 0
+TEST(Pipeline, TheEstimatedTimeOffsetIsAppliedWhenAsked) {
+  constexpr double kAmp = 2.0 * M_PI / 180.0, kOmega = 2.0 * M_PI * 0.3, kLateS = 0.04;
+  auto visual = [](int64_t t0, int64_t t1) {
+    const double a = t0 * 1e-9, b = t1 * 1e-9;
+    return kAmp * (std::cos(kOmega * a) - std::cos(kOmega * b)) / (kOmega * (b - a));
+  };
+  for (const bool apply : {true, false}) {
+    SCOPED_TRACE(apply ? "applied" : "not applied");
+    auto fake = std::make_unique<FakeCalibrator>(1000);
+    fake->visual_yaw_rate = visual;
+    FakeCalibrator* f = fake.get();
+    PipelineOptions o = options();
+    o.apply_estimated_time_offset = apply;
+    Pipeline p(std::move(fake), o);
+    drive(
+        &p, 450, [](double) { return 10.0; },
+        [&](double t) { return kAmp * std::sin(kOmega * (t - kLateS)); });
+    ASSERT_NE(p.timeOffset().status, ObservedStatus::kUnknown);
+    EXPECT_NEAR(p.timeOffset().offset_ms, 40.0, 1.0);
+    if (!apply) {
+      EXPECT_EQ(p.timeOffsetAppliedNs(), 0);
+      EXPECT_EQ(p.extras().time_offset_applied_ms, 0.0);
+      continue;
+    }
+    EXPECT_NEAR(p.timeOffsetAppliedNs() * 1e-6, 40.0, 1.0);
+    EXPECT_NEAR(p.extras().time_offset_applied_ms, 40.0, 1.0);
+    ASSERT_EQ(f->motions.size(), f->pairs.size());
+    // The last pairs before the end (at the very end the CAN stops at the last frame's stamp).
+    for (size_t i = f->pairs.size() - 40; i + 5 < f->pairs.size(); ++i) {
+      const int64_t t0 = static_cast<int64_t>(f->pairs[i].first) * 33 * kMs;
+      const int64_t t1 = static_cast<int64_t>(f->pairs[i].second) * 33 * kMs;
+      EXPECT_NEAR(f->motions[i].yaw_rate_rad_s, visual(t0, t1), 0.005 * kAmp) << i;
+    }
   }
 }
 

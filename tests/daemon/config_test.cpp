@@ -62,6 +62,12 @@ TEST(Config, VehicleTimeOffsetAndWait) {
   EXPECT_EQ(c.gating.max_vehicle_wait_ns, 0);
   c = parse(std::string(kMinimal) + "vehicle: {time_offset_ms: 1000}\n");
   EXPECT_EQ(c.vehicle.time_offset_ns, 1'000'000'000);
+  EXPECT_FALSE(c.vehicle.apply_estimated_time_offset);
+  EXPECT_EQ(c.vehicle.apply_time_offset_max_std_ms, 10.0);
+  c = parse(std::string(kMinimal) +
+            "vehicle: {apply_estimated_time_offset: true, apply_time_offset_max_std_ms: 4}\n");
+  EXPECT_TRUE(c.vehicle.apply_estimated_time_offset);
+  EXPECT_EQ(c.vehicle.apply_time_offset_max_std_ms, 4.0);
 }
 
 // The drift window of the estimator: defaults, and set for a slow processor (fewer measurements/s).
@@ -231,6 +237,9 @@ TEST(Config, EveryValueIsChecked) {
       {"vehicle: {time_offset_ms: .inf}", "vehicle.time_offset_ms: not a finite number"},
       {"vehicle: {time_offset_ms: -1000.5}", "vehicle.time_offset_ms: must be in [-1000, 1000]"},
       {"vehicle: {time_offset_ms: 1e300}", "vehicle.time_offset_ms: must be in [-1000, 1000]"},
+      {"vehicle: {apply_time_offset_max_std_ms: 0}",
+       "vehicle.apply_time_offset_max_std_ms: must be in (0, 1000]"},
+      {"vehicle: {apply_estimated_time_offset: 2}", "vehicle.apply_estimated_time_offset:"},
       {"estimator: {method: magic}", "estimator.method: unknown method"},
       {"estimator: {min_measurements: 0}", "estimator.min_measurements: must be >= 1"},
       {"estimator: {road_roi_min_m: -1}", "estimator.road_roi_min_m: must be >= 0"},

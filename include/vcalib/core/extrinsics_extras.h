@@ -28,7 +28,10 @@ struct ExtrinsicsExtras {
   /// Camera-to-CAN time offset estimated by the daemon (t_can = t_frame + offset).
   TimeOffsetEstimate time_offset;
   double time_offset_configured_ms = 0.0;  ///< the configuration's fixed offset, ms
-  std::string filter = "paper003";         ///< the recursive filter (estimator.filter)
+  /// The offset the vehicle data is read with, ms: the configured one, or the estimate when
+  /// vehicle.apply_estimated_time_offset lets it in.
+  double time_offset_applied_ms = 0.0;
+  std::string filter = "paper003";  ///< the recursive filter (estimator.filter)
 };
 
 }  // namespace vcalib

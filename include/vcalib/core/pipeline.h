@@ -39,6 +39,11 @@ struct PipelineOptions {
   /// The camera-to-CAN time offset estimator (fed every vehicle sample and every fed pair's
   /// visual yaw rate).
   TimeOffsetOptions time_offset;
+  /// vehicle.apply_estimated_time_offset: once the estimate is not unknown and its std is at most
+  /// apply_time_offset_max_std_ms, the vehicle data is read with it instead of
+  /// vehicle_time_offset_ns (which stays the start value).
+  bool apply_estimated_time_offset = false;
+  double apply_time_offset_max_std_ms = 10.0;
 
   bool isValid(std::string* why) const;
 };
@@ -90,12 +95,13 @@ class Pipeline {
   /// `calibrator` must not be null.
   Pipeline(std::unique_ptr<PairCalibrator> calibrator, const PipelineOptions& options);
 
-  /// Adds a vehicle sample, moved onto the frame clock (frameClockNs).
+  /// Adds a vehicle sample (kept on its own clock, read through the applied offset).
   void addVehicleSample(const VehicleSample& sample);
-  /// A vehicle timestamp on the frame clock: t_can - vehicle_time_offset_ns.
-  int64_t frameClockNs(int64_t vehicle_t_ns) const {
-    return vehicle_t_ns - options_.vehicle_time_offset_ns;
-  }
+  /// A vehicle timestamp on the frame clock: t_can - the applied offset (timeOffsetAppliedNs).
+  int64_t frameClockNs(int64_t vehicle_t_ns) const { return vehicle_t_ns - applied_offset_ns_; }
+  /// The offset the vehicle data is read with: vehicle_time_offset_ns, or the estimate once
+  /// apply_estimated_time_offset lets it in.
+  int64_t timeOffsetAppliedNs() const { return applied_offset_ns_; }
   /// Adds a frame; its result comes from nextResult().
   void addFrame(const Frame& frame);
   /// Advances the run's clock (frame clock, ns) without an event (live: the monotonic clock).
@@ -135,6 +141,7 @@ class Pipeline {
   VehicleBuffer vehicle_;
   DriftMonitor drift_;
   TimeOffsetEstimator time_offset_;
+  int64_t applied_offset_ns_;
   PipelineCounters counters_;
   std::map<std::string, int64_t> restored_rejections_;  ///< totals of earlier runs
   int64_t restored_frames_ = 0, restored_pairs_used_ = 0;
