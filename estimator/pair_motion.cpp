@@ -154,6 +154,12 @@ PairMotionResult estimatePairMotion(const std::vector<Eigen::Vector2d>& m_prev,
       u * u.transpose() / (s_yaw * s_yaw) +
       (Eigen::Matrix3d::Identity() - u * u.transpose()) / (s_tilt * s_tilt);
   const double gate = 2.0 * o.translation.inlier_threshold_px / focal_px;
+  auto inliers = [n](const TranslationResult& tr) {
+    std::vector<int> use;
+    for (size_t i = 0; i < n; ++i)
+      if (tr.inlier[i]) use.push_back(static_cast<int>(i));
+    return use;
+  };
   Eigen::Vector3d omega = o.estimate_rotation ? omega_prior_c : Eigen::Vector3d::Zero();
   std::vector<Eigen::Vector2d> a(n), b(n);
   Eigen::Vector3d t = Eigen::Vector3d::Zero();  // current-frame coordinates, after a refinement
@@ -200,24 +206,19 @@ PairMotionResult estimatePairMotion(const std::vector<Eigen::Vector2d>& m_prev,
       first.ok = true;
     }
     if (pass == passes) break;
-    std::vector<int> use;
-    for (size_t i = 0; i < n; ++i)
-      if (res.translation.inlier[i]) use.push_back(static_cast<int>(i));
     t = R_half * res.translation.t_c;
-    refineJoint(m_prev, m_cur, use, focal_px, omega_prior_c, prior_info, gate, o, &omega, &t);
+    refineJoint(m_prev, m_cur, inliers(res.translation), focal_px, omega_prior_c, prior_info, gate,
+                o, &omega, &t);
   }
   if (o.estimate_rotation) {
     res.omega_seen_c = omega;
-    // The same refinement from there without the prior: the rotation of the tracks alone.
-    std::vector<int> use;
-    for (size_t i = 0; i < n; ++i)
-      if (res.translation.inlier[i]) use.push_back(static_cast<int>(i));
-    // Two Gauss-Newton steps: it starts next to its minimum.
+    // The same refinement from there without the prior: the rotation of the tracks alone (two
+    // Gauss-Newton steps: it starts next to its minimum).
     PairMotionOptions two_steps = o;
     two_steps.refine_iterations = 2;
     Eigen::Vector3d tracks = omega, t_tracks = res.R_half * res.translation.t_c;
-    refineJoint(m_prev, m_cur, use, focal_px, Eigen::Vector3d::Zero(), Eigen::Matrix3d::Zero(),
-                gate, two_steps, &tracks, &t_tracks);
+    refineJoint(m_prev, m_cur, inliers(res.translation), focal_px, Eigen::Vector3d::Zero(),
+                Eigen::Matrix3d::Zero(), gate, two_steps, &tracks, &t_tracks);
     if (tracks.allFinite() && tracks.norm() <= o.max_rotation_rad) res.omega_tracks_c = tracks;
   }
   if (keep_first) {

@@ -56,11 +56,6 @@ struct PairMotionResult {
   /// somewhat larger per-pair scatter; what the camera-to-CAN time offset is measured from.
   /// Empty where omega_seen_c is, or when that refinement fails.
   std::optional<Eigen::Vector3d> omega_tracks_c;
-  /// The rotation the same tracks give with the motion direction held at t_hint (the calibrated
-  /// forward axis) and no prior: a yaw free of the trade against the direction's yaw that
-  /// scatters omega_seen_c's (distant points move alike under both), and of the CAN's timing;
-  /// what the camera-to-CAN time offset is measured from. Empty where omega_seen_c is.
-  std::optional<Eigen::Vector3d> omega_along_c;
   /// Exp(omega_c / 2): rays of the previous frame map to the mid frame by R_half, rays of the
   /// current frame by R_half^T; between the two derotated frames the motion is a translation.
   Eigen::Matrix3d R_half = Eigen::Matrix3d::Identity();
