@@ -171,7 +171,7 @@ PairMeasurement PairMeasurer::Impl::measure(const Frame& prev, const Frame& cur,
   }
   if (!pm.ok) return reject(pm.rejection);
   out.t_c = tr.t_c;
-  out.omega_c = pm.omega_seen_c;  // the rotation the images saw
+  out.omega_c = pm.omega_seen_c;  // the rotation measured under the CAN prior
   if (pm.omega_tracks_c && dt_s > 0)
     out.rate_v_rad_s = -R_prior_VtoC.transpose() * *pm.omega_tracks_c / dt_s;
 

@@ -113,12 +113,6 @@ TEST(KittiRawTruth, SpeedYawRateAndEligibilityMatchTheReadme) {
   EXPECT_LT(strict, pairs / 2);
 }
 
-// GIVEN a synthetic scan: a road plane tilted 0.3 deg about the velodyne's y axis and 1 deg about
-//   its x axis at 1.73 m below the sensor with 1 cm noise, plus 30% clutter (cars, kerbs) up to
-//   0.3 m above it
-// WHEN the plane is fitted with an identity velodyne-to-camera calibration
-// THEN the normal is within 0.05 deg of the truth and the height within 5 mm: the clutter is
-//   rejected
 // GIVEN 15 s of records at 10 Hz (+-5 ms jitter) of a heading that weaves (0.4 Hz, 3 deg/s peak)
 //   and a yaw rate that is its derivative 40 ms earlier
 // WHEN the lag is fitted
@@ -141,6 +135,12 @@ TEST(KittiRawTruth, YawRateLagOfASyntheticDrive) {
   }
 }
 
+// GIVEN a synthetic scan: a road plane tilted 0.3 deg about the velodyne's y axis and 1 deg about
+//   its x axis at 1.73 m below the sensor with 1 cm noise, plus 30% clutter (cars, kerbs) up to
+//   0.3 m above it
+// WHEN the plane is fitted with an identity velodyne-to-camera calibration
+// THEN the normal is within 0.05 deg of the truth and the height within 5 mm: the clutter is
+//   rejected
 TEST(KittiRawTruth, PlaneFitRejectsClutter) {
   KittiDriveTruth calib;
   calib.R_VeloToC.setIdentity();
